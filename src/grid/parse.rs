@@ -1,0 +1,329 @@
+//! Parsers for the three map formats the service accepts: Moving AI `.map` text, JSON rows of
+//! characters, and the paper's 0/1 matrix.
+//!
+//! Every parser checks the size against [`MapLimits`] before it reads a single row, so an
+//! oversized upload costs nothing beyond reading its header.
+
+use super::Grid;
+
+/// Why a map was refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MapError {
+    /// The text or matrix is malformed; `row` and `column` (0-based, in map coordinates: the row
+    /// is `y`, the column is `x`) point at the first offending cell when there is one.
+    #[error("{}", describe_invalid(*row, *column, reason))]
+    Invalid {
+        /// The map row (`y`) where the problem is, if it is in a row.
+        row: Option<u32>,
+        /// The column (`x`) where the problem is, if it is at a cell.
+        column: Option<u32>,
+        /// What is wrong, in words.
+        reason: String,
+    },
+    /// The map has more cells than the configured limit.
+    #[error("map of {width} x {height} = {cells} cells exceeds the limit of {max_cells} cells")]
+    TooLarge {
+        /// Declared width.
+        width: u64,
+        /// Declared height.
+        height: u64,
+        /// `width * height`.
+        cells: u64,
+        /// The configured limit.
+        max_cells: u64,
+    },
+}
+
+fn describe_invalid(row: Option<u32>, column: Option<u32>, reason: &str) -> String {
+    match (row, column) {
+        (Some(r), Some(c)) => format!("row {r}, column {c}: {reason}"),
+        (Some(r), None) => format!("row {r}: {reason}"),
+        _ => reason.to_string(),
+    }
+}
+
+impl MapError {
+    fn at(row: usize, column: Option<usize>, reason: impl Into<String>) -> Self {
+        MapError::Invalid {
+            row: Some(row as u32),
+            column: column.map(|c| c as u32),
+            reason: reason.into(),
+        }
+    }
+
+    fn header(reason: impl Into<String>) -> Self {
+        MapError::Invalid {
+            row: None,
+            column: None,
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Limits applied while parsing.
+#[derive(Debug, Clone, Copy)]
+pub struct MapLimits {
+    /// Largest accepted `width * height`.
+    pub max_cells: u64,
+}
+
+impl Default for MapLimits {
+    /// 8192 × 8192 cells, the largest map the service is specified to plan on.
+    fn default() -> Self {
+        Self {
+            max_cells: 8192 * 8192,
+        }
+    }
+}
+
+impl MapLimits {
+    fn check(&self, width: u64, height: u64) -> Result<(u32, u32), MapError> {
+        if width == 0 || height == 0 {
+            return Err(MapError::header(format!(
+                "map has zero size ({width} x {height})"
+            )));
+        }
+        let cells = width.saturating_mul(height);
+        if cells > self.max_cells || width > u32::MAX as u64 / 4 || height > u32::MAX as u64 / 4 {
+            return Err(MapError::TooLarge {
+                width,
+                height,
+                cells,
+                max_cells: self.max_cells,
+            });
+        }
+        Ok((width as u32, height as u32))
+    }
+}
+
+/// Whether a map character is free, blocked, or not a map character at all.
+///
+/// Moving AI: `.` `G` `S` are passable; `@` `O` `T` `W` are not (water cannot be entered from
+/// land). `#` is also accepted as blocked, the common ASCII-art convention.
+fn classify(ch: u8) -> Option<bool> {
+    match ch {
+        b'.' | b'G' | b'S' => Some(true),
+        b'@' | b'O' | b'T' | b'W' | b'#' => Some(false),
+        _ => None,
+    }
+}
+
+fn unknown_char(row: usize, column: usize, ch: u8) -> MapError {
+    let shown = if ch.is_ascii_graphic() || ch == b' ' {
+        format!("'{}'", ch as char)
+    } else {
+        format!("byte 0x{ch:02x}")
+    };
+    MapError::at(
+        row,
+        Some(column),
+        format!("unknown map character {shown} (free: . G S; blocked: @ O T W #)"),
+    )
+}
+
+/// Fills one grid row from its characters, reporting the first bad one.
+fn fill_row(grid: &mut Grid, y: usize, line: &[u8]) -> Result<(), MapError> {
+    let width = grid.width() as usize;
+    if line.len() != width {
+        return Err(MapError::at(
+            y,
+            None,
+            format!("has {} cells, expected {width}", line.len()),
+        ));
+    }
+    for (x, &ch) in line.iter().enumerate() {
+        match classify(ch) {
+            Some(true) => grid.set_free(x as u32, y as u32, true),
+            Some(false) => {}
+            None => return Err(unknown_char(y, x, ch)),
+        }
+    }
+    Ok(())
+}
+
+/// Parses a Moving AI `.map` file: `type octile`, `height H`, `width W`, `map`, then H rows of W
+/// characters. LF and CRLF line endings are accepted; trailing blank lines are ignored.
+pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> {
+    // One final line ending is a terminator, not an empty row.
+    let text = text.strip_suffix('\n').unwrap_or(text);
+    let mut lines = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l));
+    let (mut width, mut height) = (None, None);
+    loop {
+        let Some(line) = lines.next() else {
+            return Err(MapError::header("header ends before the `map` line"));
+        };
+        let mut words = line.split_whitespace();
+        match (words.next(), words.next(), words.next()) {
+            (Some("type"), Some(_), None) => {}
+            (Some("height"), Some(v), None) => height = Some(parse_dimension("height", v)?),
+            (Some("width"), Some(v), None) => width = Some(parse_dimension("width", v)?),
+            (Some("map"), None, None) => break,
+            (None, _, _) => {}
+            _ => {
+                return Err(MapError::header(format!(
+                    "unexpected header line {line:?} (expected `type`, `height`, `width`, `map`)"
+                )))
+            }
+        }
+    }
+    let (Some(width), Some(height)) = (width, height) else {
+        return Err(MapError::header("header lacks `height` or `width`"));
+    };
+    let (width, height) = limits.check(width, height)?;
+    let mut grid = Grid::blocked(width, height);
+    let mut rows = 0usize;
+    for line in lines {
+        if rows == height as usize {
+            if line.trim().is_empty() {
+                continue;
+            }
+            return Err(MapError::at(
+                rows,
+                None,
+                format!("the header says {height} rows but there are more"),
+            ));
+        }
+        fill_row(&mut grid, rows, line.as_bytes())?;
+        rows += 1;
+    }
+    if rows < height as usize {
+        return Err(MapError::at(
+            rows,
+            None,
+            format!("the header says {height} rows but the map has {rows}"),
+        ));
+    }
+    Ok(grid)
+}
+
+fn parse_dimension(name: &str, value: &str) -> Result<u64, MapError> {
+    value
+        .parse::<u64>()
+        .map_err(|_| MapError::header(format!("`{name}` is not a whole number: {value:?}")))
+}
+
+/// Parses rows of map characters, one string per row (the JSON `{"rows": [...]}` form).
+pub fn parse_rows<S: AsRef<str>>(rows: &[S], limits: &MapLimits) -> Result<Grid, MapError> {
+    let width = rows.first().map_or(0, |r| r.as_ref().len()) as u64;
+    let (width, height) = limits.check(width, rows.len() as u64)?;
+    let mut grid = Grid::blocked(width, height);
+    for (y, row) in rows.iter().enumerate() {
+        fill_row(&mut grid, y, row.as_ref().as_bytes())?;
+    }
+    Ok(grid)
+}
+
+/// Parses the paper's 0/1 matrix R (0 free, 1 obstacle), one inner array per row.
+pub fn parse_cells<R: AsRef<[u8]>>(cells: &[R], limits: &MapLimits) -> Result<Grid, MapError> {
+    let width = cells.first().map_or(0, |r| r.as_ref().len()) as u64;
+    let (width, height) = limits.check(width, cells.len() as u64)?;
+    let mut grid = Grid::blocked(width, height);
+    for (y, row) in cells.iter().enumerate() {
+        let row = row.as_ref();
+        if row.len() != width as usize {
+            return Err(MapError::at(
+                y,
+                None,
+                format!("has {} cells, expected {width}", row.len()),
+            ));
+        }
+        for (x, &value) in row.iter().enumerate() {
+            match value {
+                0 => grid.set_free(x as u32, y as u32, true),
+                1 => {}
+                other => {
+                    return Err(MapError::at(
+                        y,
+                        Some(x),
+                        format!("cell value {other} is neither 0 (free) nor 1 (obstacle)"),
+                    ))
+                }
+            }
+        }
+    }
+    Ok(grid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Cell;
+
+    const LIMITS: MapLimits = MapLimits { max_cells: 1000 };
+
+    #[test]
+    fn movingai_with_crlf_and_all_characters() {
+        let text = "type octile\r\nheight 2\r\nwidth 4\r\nmap\r\n.GS@\r\nOTW.\r\n";
+        let grid = parse_movingai(text, &LIMITS).unwrap();
+        assert_eq!((grid.width(), grid.height()), (4, 2));
+        assert_eq!(grid.free_cells(), 4);
+        assert!(grid.is_free(Cell::new(2, 0)));
+        assert!(!grid.is_free(Cell::new(3, 0)));
+        assert!(grid.is_free(Cell::new(3, 1)));
+    }
+
+    #[test]
+    fn movingai_errors_name_row_and_column() {
+        let bad_char = "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n";
+        assert_eq!(
+            parse_movingai(bad_char, &LIMITS).unwrap_err(),
+            MapError::Invalid {
+                row: Some(1),
+                column: Some(1),
+                reason: "unknown map character 'x' (free: . G S; blocked: @ O T W #)".into()
+            }
+        );
+        let ragged = "type octile\nheight 2\nwidth 3\nmap\n...\n..\n";
+        assert!(matches!(
+            parse_movingai(ragged, &LIMITS),
+            Err(MapError::Invalid {
+                row: Some(1),
+                column: None,
+                ..
+            })
+        ));
+        let short = "type octile\nheight 3\nwidth 3\nmap\n...\n...\n";
+        assert!(matches!(
+            parse_movingai(short, &LIMITS),
+            Err(MapError::Invalid { row: Some(2), .. })
+        ));
+        let long = "type octile\nheight 1\nwidth 3\nmap\n...\n...\n";
+        assert!(matches!(
+            parse_movingai(long, &LIMITS),
+            Err(MapError::Invalid { row: Some(1), .. })
+        ));
+        let zero = "type octile\nheight 0\nwidth 3\nmap\n";
+        assert!(matches!(
+            parse_movingai(zero, &LIMITS),
+            Err(MapError::Invalid { row: None, .. })
+        ));
+    }
+
+    #[test]
+    fn size_is_checked_from_the_header_alone() {
+        let text = "type octile\nheight 100\nwidth 100\nmap\nthese rows are never read";
+        assert!(matches!(
+            parse_movingai(text, &LIMITS),
+            Err(MapError::TooLarge { cells: 10_000, .. })
+        ));
+    }
+
+    #[test]
+    fn rows_and_cells_agree() {
+        let a = parse_rows(&["..#", "@.."], &LIMITS).unwrap();
+        let b = parse_cells(&[vec![0, 0, 1], vec![1, 0, 0]], &LIMITS).unwrap();
+        assert_eq!(a, b);
+        assert!(matches!(
+            parse_cells(&[vec![0, 2]], &LIMITS),
+            Err(MapError::Invalid {
+                row: Some(0),
+                column: Some(1),
+                ..
+            })
+        ));
+        assert!(matches!(
+            parse_rows::<&str>(&[], &LIMITS),
+            Err(MapError::Invalid { .. })
+        ));
+    }
+}

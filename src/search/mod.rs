@@ -1,0 +1,242 @@
+//! The planners. Pure Rust and deterministic: no HTTP, no async runtime, no I/O.
+//!
+//! [`plan`] is the single entry point: it validates the endpoints, runs the chosen algorithm
+//! with reusable [`Scratch`] memory, and measures the search.
+
+mod astar;
+mod cost;
+mod heuristic;
+mod moves;
+mod open_list;
+mod scratch;
+mod stop;
+
+pub use astar::Counts;
+pub use cost::Cost;
+pub use heuristic::Heuristic;
+pub use moves::{Direction, MoveTable, Neighborhood};
+pub use scratch::Scratch;
+pub use stop::{Stop, StopReason};
+
+use crate::grid::{Cell, Grid};
+use crate::path;
+use std::time::{Duration, Instant};
+
+/// A planning algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Algorithm {
+    /// A* with the query's heuristic: optimal when the heuristic is admissible.
+    #[default]
+    AStar,
+    /// Dijkstra's algorithm: A* with a zero heuristic, always optimal, expands the most.
+    Dijkstra,
+}
+
+impl Algorithm {
+    /// Every algorithm with its wire name.
+    pub const ALL: [(Algorithm, &'static str); 2] = [
+        (Algorithm::AStar, "astar"),
+        (Algorithm::Dijkstra, "dijkstra"),
+    ];
+
+    /// The wire name (`"astar"`, `"dijkstra"`).
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(a, _)| *a == self).unwrap().1
+    }
+
+    /// The algorithm with this wire name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().find(|(_, n)| *n == name).map(|(a, _)| *a)
+    }
+
+    /// The wire names, comma-separated, for error messages.
+    pub fn known_names() -> String {
+        Self::ALL.map(|(_, n)| n).join(", ")
+    }
+}
+
+/// What to plan: endpoints and search settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Query {
+    /// Where the path starts.
+    pub start: Cell,
+    /// Where the path ends.
+    pub goal: Cell,
+    /// Which planner runs.
+    pub algorithm: Algorithm,
+    /// Which moves are allowed.
+    pub neighborhood: Neighborhood,
+    /// The A* heuristic; `None` takes [`Heuristic::default_for`] the neighbourhood. Dijkstra
+    /// ignores it.
+    pub heuristic: Option<Heuristic>,
+}
+
+impl Query {
+    /// Optimal A* on eight neighbours with the octile heuristic.
+    pub fn new(start: Cell, goal: Cell) -> Self {
+        Self {
+            start,
+            goal,
+            algorithm: Algorithm::AStar,
+            neighborhood: Neighborhood::Eight,
+            heuristic: None,
+        }
+    }
+
+    /// The heuristic the search really uses.
+    pub fn effective_heuristic(&self) -> Heuristic {
+        match self.algorithm {
+            Algorithm::Dijkstra => Heuristic::Zero,
+            Algorithm::AStar => self
+                .heuristic
+                .unwrap_or(Heuristic::default_for(self.neighborhood)),
+        }
+    }
+
+    /// Whether the result is guaranteed to be a shortest path.
+    pub fn is_optimal(&self) -> bool {
+        self.effective_heuristic().is_admissible(self.neighborhood)
+    }
+}
+
+/// Work done by one search.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SearchStats {
+    /// Node counts.
+    pub counts: Counts,
+    /// Time spent in the search itself (not validation or conversion).
+    pub search_time: Duration,
+}
+
+/// A found path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The cells from start to goal, each a legal move from the one before.
+    pub path: Vec<Cell>,
+    /// Length of the path in cells (1 per straight step, √2 per diagonal).
+    pub cost: f64,
+    /// Number of direction changes along the path.
+    pub inflection_nodes: usize,
+    /// Whether the path is guaranteed shortest.
+    pub optimal: bool,
+    /// Work done.
+    pub stats: SearchStats,
+}
+
+/// Why no plan was returned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The start is off the map.
+    #[error("start ({}, {}) is outside the {width} x {height} map", cell.x, cell.y)]
+    StartOutOfBounds {
+        /// The start.
+        cell: Cell,
+        /// Map width.
+        width: u32,
+        /// Map height.
+        height: u32,
+    },
+    /// The goal is off the map.
+    #[error("goal ({}, {}) is outside the {width} x {height} map", cell.x, cell.y)]
+    GoalOutOfBounds {
+        /// The goal.
+        cell: Cell,
+        /// Map width.
+        width: u32,
+        /// Map height.
+        height: u32,
+    },
+    /// The start cell is an obstacle.
+    #[error("start ({}, {}) is a blocked cell", .0.x, .0.y)]
+    StartBlocked(Cell),
+    /// The goal cell is an obstacle.
+    #[error("goal ({}, {}) is a blocked cell", .0.x, .0.y)]
+    GoalBlocked(Cell),
+    /// The goal cannot be reached from the start.
+    #[error("the goal cannot be reached from the start")]
+    NoPath(SearchStats),
+    /// The deadline passed before the search finished.
+    #[error("the search hit its deadline before finding a path")]
+    Timeout(SearchStats),
+    /// The caller cancelled the search.
+    #[error("the search was cancelled")]
+    Cancelled(SearchStats),
+}
+
+/// Plans a path on `grid` as `query` asks.
+///
+/// `scratch` is reused memory (keep one per thread); `stop` can end the search early.
+///
+/// # Example
+/// ```
+/// use gridplan::grid::{parse_rows, Cell, MapLimits};
+/// use gridplan::search::{plan, Query, Scratch, Stop};
+///
+/// let grid = parse_rows(&["....", ".@@.", "...."], &MapLimits::default()).unwrap();
+/// let query = Query::new(Cell::new(0, 1), Cell::new(3, 1));
+/// let plan = plan(&grid, &query, &mut Scratch::default(), &Stop::never()).unwrap();
+/// assert_eq!(plan.path.first(), Some(&Cell::new(0, 1)));
+/// assert!((plan.cost - (2.0 + 2.0 * std::f64::consts::SQRT_2)).abs() < 1e-9);
+/// ```
+pub fn plan(
+    grid: &Grid,
+    query: &Query,
+    scratch: &mut Scratch,
+    stop: &Stop,
+) -> Result<Plan, PlanError> {
+    validate_endpoints(grid, query)?;
+    let moves = MoveTable::new(grid, query.neighborhood);
+    let mut counts = Counts::default();
+    let started = Instant::now();
+    let outcome = astar::astar(
+        grid,
+        &moves,
+        query.effective_heuristic(),
+        query.start,
+        query.goal,
+        scratch,
+        stop,
+        &mut counts,
+    );
+    let stats = SearchStats {
+        counts,
+        search_time: started.elapsed(),
+    };
+    match outcome {
+        astar::Outcome::Found(path) => Ok(Plan {
+            cost: path::path_cost(&path),
+            inflection_nodes: path::inflection_nodes(&path),
+            optimal: query.is_optimal(),
+            path,
+            stats,
+        }),
+        astar::Outcome::Exhausted => Err(PlanError::NoPath(stats)),
+        astar::Outcome::Stopped(StopReason::Deadline) => Err(PlanError::Timeout(stats)),
+        astar::Outcome::Stopped(StopReason::Cancelled) => Err(PlanError::Cancelled(stats)),
+    }
+}
+
+fn validate_endpoints(grid: &Grid, query: &Query) -> Result<(), PlanError> {
+    let (width, height) = (grid.width(), grid.height());
+    if !grid.contains(query.start) {
+        return Err(PlanError::StartOutOfBounds {
+            cell: query.start,
+            width,
+            height,
+        });
+    }
+    if !grid.contains(query.goal) {
+        return Err(PlanError::GoalOutOfBounds {
+            cell: query.goal,
+            width,
+            height,
+        });
+    }
+    if !grid.is_free(query.start) {
+        return Err(PlanError::StartBlocked(query.start));
+    }
+    if !grid.is_free(query.goal) {
+        return Err(PlanError::GoalBlocked(query.goal));
+    }
+    Ok(())
+}
