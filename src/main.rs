@@ -1,1 +1,43 @@
-fn main() {}
+//! The `gridplan` binary: parses the command line and calls into the library.
+
+use clap::Parser;
+use gridplan::config::{Cli, Command};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        None => serve(cli.serve),
+        Some(Command::Serve(config)) => serve(config),
+        Some(Command::Scen(args)) => match gridplan::cli::run_scen(&args) {
+            Ok(0) => ExitCode::SUCCESS,
+            Ok(_) => ExitCode::from(1),
+            Err(e) => fail(&e),
+        },
+        Some(Command::Maps(args)) => match gridplan::cli::write_sample_maps(&args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail(&e),
+        },
+        Some(Command::Openapi) => {
+            print!("{}", gridplan::http::openapi::document_json());
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+fn serve(config: gridplan::config::ServeConfig) -> ExitCode {
+    gridplan::server::init_tracing(config.log_format);
+    let runtime = match tokio::runtime::Runtime::new() {
+        Ok(rt) => rt,
+        Err(e) => return fail(&format!("cannot start the async runtime: {e}")),
+    };
+    match runtime.block_on(gridplan::server::serve(config)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(&e.to_string()),
+    }
+}
+
+fn fail(message: &str) -> ExitCode {
+    eprintln!("gridplan: {message}");
+    ExitCode::from(2)
+}

@@ -1,0 +1,138 @@
+//! The command line: `gridplan [serve]`, `gridplan scen`, `gridplan maps`, `gridplan openapi`.
+//!
+//! Every `serve` flag can also be set through a `GRIDPLAN_*` environment variable, which is how
+//! a container is usually configured.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// Default listen address.
+pub const DEFAULT_ADDR: &str = "0.0.0.0:8080";
+/// Default map cell limit: 8192 × 8192, the largest map the service is specified to plan on.
+pub const DEFAULT_MAX_MAP_CELLS: u64 = 8192 * 8192;
+/// Default request body limit: 96 MiB, enough for an 8192 × 8192 `.map` text or rows JSON.
+pub const DEFAULT_MAX_BODY_BYTES: usize = 96 * 1024 * 1024;
+/// Default map cache budget: 1 GiB.
+pub const DEFAULT_CACHE_BYTES: usize = 1024 * 1024 * 1024;
+/// Default cap on one search: 10 s, enough for a corner-to-corner A* on an 8192 × 8192 map.
+pub const DEFAULT_PLAN_TIMEOUT_MS: u64 = 10_000;
+/// Default number of plans that may wait for a worker before new ones are refused.
+pub const DEFAULT_PLAN_QUEUE: usize = 64;
+
+/// gridplan: a path-planning service for occupancy grid maps.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+pub struct Cli {
+    /// What to do; `serve` when omitted.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Server settings, accepted without the `serve` word too.
+    #[command(flatten)]
+    pub serve: ServeConfig,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the HTTP service (the default).
+    Serve(ServeConfig),
+    /// Run every scenario of a Moving AI `.map.scen` file and compare with its optimal column.
+    Scen(ScenArgs),
+    /// Write the sample maps (`maps/`) that the project generates.
+    Maps(MapsArgs),
+    /// Print the OpenAPI document.
+    Openapi,
+}
+
+/// Log output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    #[default]
+    Text,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Settings of `gridplan serve`.
+#[derive(Debug, Clone, Args)]
+pub struct ServeConfig {
+    /// Address to listen on.
+    #[arg(long, env = "GRIDPLAN_ADDR", default_value = DEFAULT_ADDR)]
+    pub addr: SocketAddr,
+    /// Folder whose `*.map` files are loaded at start-up, each served under its file stem.
+    #[arg(long, env = "GRIDPLAN_MAPS_DIR", default_value = "maps")]
+    pub maps_dir: PathBuf,
+    /// Searches that may run at once (default: the number of CPUs).
+    #[arg(long, env = "GRIDPLAN_MAX_CONCURRENT_PLANS")]
+    pub max_concurrent_plans: Option<usize>,
+    /// Plans that may wait for a free worker; past this, requests get 503 overloaded.
+    #[arg(long, env = "GRIDPLAN_PLAN_QUEUE", default_value_t = DEFAULT_PLAN_QUEUE)]
+    pub plan_queue: usize,
+    /// Largest map accepted, in cells (width × height).
+    #[arg(long, env = "GRIDPLAN_MAX_MAP_CELLS", default_value_t = DEFAULT_MAX_MAP_CELLS)]
+    pub max_map_cells: u64,
+    /// Largest request body accepted, in bytes.
+    #[arg(long, env = "GRIDPLAN_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
+    pub max_body_bytes: usize,
+    /// Memory budget of the map cache, in bytes; least recently used uploads are evicted first.
+    #[arg(long, env = "GRIDPLAN_CACHE_BYTES", default_value_t = DEFAULT_CACHE_BYTES)]
+    pub cache_bytes: usize,
+    /// The server's cap on one search, in milliseconds; a request's `timeout_ms` is capped by it.
+    #[arg(long, env = "GRIDPLAN_PLAN_TIMEOUT_MS", default_value_t = DEFAULT_PLAN_TIMEOUT_MS)]
+    pub plan_timeout_ms: u64,
+    /// Log format.
+    #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+}
+
+impl ServeConfig {
+    /// The number of planning workers.
+    pub fn workers(&self) -> usize {
+        self.max_concurrent_plans
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
+            .max(1)
+    }
+}
+
+impl Default for ServeConfig {
+    /// The defaults of the command line, without reading the environment.
+    fn default() -> Self {
+        Self {
+            addr: DEFAULT_ADDR.parse().unwrap(),
+            maps_dir: PathBuf::from("maps"),
+            max_concurrent_plans: None,
+            plan_queue: DEFAULT_PLAN_QUEUE,
+            max_map_cells: DEFAULT_MAX_MAP_CELLS,
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            cache_bytes: DEFAULT_CACHE_BYTES,
+            plan_timeout_ms: DEFAULT_PLAN_TIMEOUT_MS,
+            log_format: LogFormat::Text,
+        }
+    }
+}
+
+/// Arguments of `gridplan scen`.
+#[derive(Debug, Clone, Args)]
+pub struct ScenArgs {
+    /// The `.map.scen` file.
+    pub file: PathBuf,
+    /// Folder holding the map the scenarios name (default: the scen file's folder).
+    #[arg(long)]
+    pub map_dir: Option<PathBuf>,
+    /// Planner to run.
+    #[arg(long, default_value = "astar")]
+    pub algorithm: String,
+    /// Print one JSON summary object on the last line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `gridplan maps`.
+#[derive(Debug, Clone, Args)]
+pub struct MapsArgs {
+    /// Folder to write the `.map` files to.
+    #[arg(long, default_value = "maps")]
+    pub out: PathBuf,
+}

@@ -1,0 +1,172 @@
+//! The one error type of the HTTP edge and its JSON body.
+//!
+//! Every error answer has the same shape, `{"code", "message"}`, with a stable snake_case
+//! `code` that clients can match on; failed searches add `"stats"`, invalid maps add `"row"` and
+//! `"column"`. Internal details never reach a 5xx body: they are logged inside the request span.
+
+use super::plan::FailedSearchStats;
+use crate::exec::ExecError;
+use crate::grid::MapError;
+use crate::maps::StoreError;
+use crate::search::PlanError;
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Serialize;
+use utoipa::ToSchema;
+
+/// The body of every error response.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct ErrorBody {
+    /// Stable machine-readable error code, e.g. `map_not_found`.
+    #[schema(example = "map_not_found")]
+    pub code: &'static str,
+    /// What went wrong, for people.
+    #[schema(example = "no map with id 3f2a9c0e5b7d1a42")]
+    pub message: String,
+    /// For `no_path` and `plan_timeout`: the work the search did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stats: Option<FailedSearchStats>,
+    /// For `invalid_map`: the 0-based row (y) of the first problem, when it is in a row.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub row: Option<u32>,
+    /// For `invalid_map`: the 0-based column (x) of the first problem, when it is at a cell.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub column: Option<u32>,
+}
+
+/// An error answer.
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// 400 `invalid_request`: malformed JSON, missing or mistyped fields, unknown options.
+    #[error("{0}")]
+    InvalidRequest(String),
+    /// 404 `map_not_found`.
+    #[error("no map with id {0}")]
+    MapNotFound(String),
+    /// 404 `not_found`: no such route.
+    #[error("no route for {0}")]
+    RouteNotFound(String),
+    /// 405 `method_not_allowed`.
+    #[error("method not allowed on this route")]
+    MethodNotAllowed,
+    /// 413 `payload_too_large`: the body exceeds `--max-body-bytes`.
+    #[error("request body exceeds the limit of {0} bytes")]
+    PayloadTooLarge(usize),
+    /// 415 `unsupported_media_type`.
+    #[error("{0}")]
+    UnsupportedMediaType(String),
+    /// 422 `invalid_map` or 413 `map_too_large`.
+    #[error(transparent)]
+    Map(#[from] MapError),
+    /// 507 `cache_full`: the map cannot fit the cache budget.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// 422 endpoint errors, `no_path`, `plan_timeout`; 499 `cancelled`.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// 503 `overloaded`.
+    #[error("all planners are busy; retry shortly")]
+    Overloaded,
+    /// 503 `shutting_down`.
+    #[error("the server is shutting down")]
+    ShuttingDown,
+    /// 500 `internal`; the detail is logged, never sent.
+    #[error("internal error")]
+    Internal(String),
+}
+
+impl From<ExecError> for ApiError {
+    fn from(e: ExecError) -> Self {
+        match e {
+            ExecError::Overloaded => ApiError::Overloaded,
+            ExecError::WorkerFailed => ApiError::Internal(e.to_string()),
+        }
+    }
+}
+
+/// The error code of a response, left in its extensions for the metrics middleware.
+#[derive(Debug, Clone, Copy)]
+pub struct ErrorCode(pub &'static str);
+
+/// Seconds a client should wait before retrying a 503.
+const RETRY_AFTER_SECONDS: &str = "1";
+
+impl ApiError {
+    /// The HTTP status and stable code of each error.
+    fn status_and_code(&self) -> (StatusCode, &'static str) {
+        use StatusCode as S;
+        match self {
+            ApiError::InvalidRequest(_) => (S::BAD_REQUEST, "invalid_request"),
+            ApiError::MapNotFound(_) => (S::NOT_FOUND, "map_not_found"),
+            ApiError::RouteNotFound(_) => (S::NOT_FOUND, "not_found"),
+            ApiError::MethodNotAllowed => (S::METHOD_NOT_ALLOWED, "method_not_allowed"),
+            ApiError::PayloadTooLarge(_) => (S::PAYLOAD_TOO_LARGE, "payload_too_large"),
+            ApiError::UnsupportedMediaType(_) => {
+                (S::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")
+            }
+            ApiError::Map(MapError::Invalid { .. }) => (S::UNPROCESSABLE_ENTITY, "invalid_map"),
+            ApiError::Map(MapError::TooLarge { .. }) => (S::PAYLOAD_TOO_LARGE, "map_too_large"),
+            ApiError::Store(StoreError::CacheFull { .. }) => {
+                (S::INSUFFICIENT_STORAGE, "cache_full")
+            }
+            ApiError::Plan(e) => match e {
+                PlanError::StartOutOfBounds { .. } => {
+                    (S::UNPROCESSABLE_ENTITY, "start_out_of_bounds")
+                }
+                PlanError::GoalOutOfBounds { .. } => {
+                    (S::UNPROCESSABLE_ENTITY, "goal_out_of_bounds")
+                }
+                PlanError::StartBlocked(_) => (S::UNPROCESSABLE_ENTITY, "start_blocked"),
+                PlanError::GoalBlocked(_) => (S::UNPROCESSABLE_ENTITY, "goal_blocked"),
+                PlanError::NoPath(_) => (S::UNPROCESSABLE_ENTITY, "no_path"),
+                PlanError::Timeout(_) => (S::UNPROCESSABLE_ENTITY, "plan_timeout"),
+                // Nobody is listening any more; the status is for the access log.
+                PlanError::Cancelled(_) => (S::from_u16(499).unwrap(), "cancelled"),
+            },
+            ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),
+            ApiError::ShuttingDown => (S::SERVICE_UNAVAILABLE, "shutting_down"),
+            ApiError::Internal(_) => (S::INTERNAL_SERVER_ERROR, "internal"),
+        }
+    }
+
+    /// The stable code, e.g. for metrics.
+    pub fn code(&self) -> &'static str {
+        self.status_and_code().1
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let (status, code) = self.status_and_code();
+        if let ApiError::Internal(detail) = &self {
+            tracing::error!(%detail, "internal error");
+        }
+        let (row, column) = match &self {
+            ApiError::Map(MapError::Invalid { row, column, .. }) => (*row, *column),
+            _ => (None, None),
+        };
+        let stats = match &self {
+            ApiError::Plan(
+                PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s),
+            ) => Some(FailedSearchStats::from(s)),
+            _ => None,
+        };
+        let body = ErrorBody {
+            code,
+            message: self.to_string(),
+            stats,
+            row,
+            column,
+        };
+        let mut response = (status, Json(body)).into_response();
+        response.extensions_mut().insert(ErrorCode(code));
+        if status == StatusCode::SERVICE_UNAVAILABLE {
+            response.headers_mut().insert(
+                header::RETRY_AFTER,
+                HeaderValue::from_static(RETRY_AFTER_SECONDS),
+            );
+        }
+        response
+    }
+}

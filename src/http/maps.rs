@@ -1,0 +1,217 @@
+//! `/maps`: upload, list, inspect and delete maps.
+
+use super::body::{parse_json, read_body};
+use super::error::{ApiError, ErrorBody};
+use super::AppState;
+use crate::grid::{parse_cells, parse_movingai, parse_rows, Grid, MapLimits};
+use crate::maps::{Inserted, StoredMap};
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{Path, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::routing::get;
+use axum::{Json, Router};
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// The `/maps` routes.
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/maps", get(list_maps).post(create_map))
+        .route("/maps/{id}", get(get_map).delete(delete_map))
+}
+
+/// A map given as JSON: exactly one of `rows` or `cells`.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"rows": ["....@", ".@@..", "....."], "name": "demo"}))]
+pub struct MapJson {
+    /// One string per row, row 0 first: `.` `G` `S` free; `@` `O` `T` `W` `#` blocked.
+    pub rows: Option<Vec<String>>,
+    /// The paper's 0/1 matrix R, one array per row: 0 free, 1 obstacle.
+    pub cells: Option<Vec<Vec<u8>>>,
+    /// Optional human-readable name, reported back in the metadata.
+    pub name: Option<String>,
+}
+
+impl MapJson {
+    /// Parses the grid, checking the size limit before reading the rows.
+    pub fn into_grid(self, limits: &MapLimits) -> Result<(Grid, Option<String>), ApiError> {
+        let grid = match (self.rows, self.cells) {
+            (Some(rows), None) => parse_rows(&rows, limits)?,
+            (None, Some(cells)) => parse_cells(&cells, limits)?,
+            _ => {
+                return Err(ApiError::InvalidRequest(
+                    "a JSON map needs exactly one of `rows` or `cells`".into(),
+                ))
+            }
+        };
+        Ok((grid, self.name))
+    }
+}
+
+/// What the service reports about a stored map.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({"id": "3f2a9c0e5b7d1a42", "name": "demo", "width": 5, "height": 3,
+    "free_cells": 12, "blocked_cells": 3, "pinned": false}))]
+pub struct MapInfo {
+    /// The map id: derived from the content for uploads (the same grid gets the same id on
+    /// every replica), the file stem for maps preloaded from `--maps-dir`.
+    pub id: String,
+    /// The name given at upload, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Number of columns.
+    pub width: u32,
+    /// Number of rows.
+    pub height: u32,
+    /// Number of free cells.
+    pub free_cells: u64,
+    /// Number of blocked cells.
+    pub blocked_cells: u64,
+    /// Whether the map is preloaded and never evicted from the cache.
+    pub pinned: bool,
+}
+
+impl From<&StoredMap> for MapInfo {
+    fn from(map: &StoredMap) -> Self {
+        Self {
+            id: map.id.clone(),
+            name: map.name.clone(),
+            width: map.grid.width(),
+            height: map.grid.height(),
+            free_cells: map.grid.free_cells(),
+            blocked_cells: map.grid.blocked_cells(),
+            pinned: map.pinned,
+        }
+    }
+}
+
+/// The list of stored maps.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct MapList {
+    /// Every map in the cache, sorted by id.
+    pub maps: Vec<MapInfo>,
+}
+
+/// Upload a map.
+///
+/// `text/plain`: a Moving AI `.map` file. `application/json`: a [`MapJson`]. Without a
+/// content type (or with curl's default form type) the body is read as JSON when it starts
+/// with `{`, else as `.map` text. The id is derived from the content, so uploading the same
+/// grid again — here or on another replica — answers 200 with the same id.
+#[utoipa::path(post, path = "/maps", tag = "maps",
+    request_body(content(
+        (MapJson = "application/json"),
+        (String = "text/plain", example = "type octile\nheight 2\nwidth 3\nmap\n..@\n...\n")
+    )),
+    responses(
+        (status = 201, description = "Map stored", body = MapInfo),
+        (status = 200, description = "The same map was already stored", body = MapInfo),
+        (status = 400, description = "`invalid_request`: malformed JSON", body = ErrorBody),
+        (status = 413, description = "`map_too_large` (over `--max-map-cells`) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
+        (status = 415, description = "`unsupported_media_type`", body = ErrorBody),
+        (status = 422, description = "`invalid_map`, with the row and column that are wrong", body = ErrorBody),
+        (status = 507, description = "`cache_full`: the map does not fit the cache budget", body = ErrorBody),
+    ))]
+pub async fn create_map(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<(StatusCode, Json<MapInfo>), ApiError> {
+    let body = read_body(body, state.config.max_body_bytes)?;
+    let limits = state.limits();
+    let (grid, name) = match body_kind(&headers, &body)? {
+        BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
+        BodyKind::Text => {
+            let text = std::str::from_utf8(&body)
+                .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
+            (parse_movingai(text, &limits)?, None)
+        }
+    };
+    let (map, inserted) = state.store.insert(grid, None, name, false)?;
+    let status = match inserted {
+        Inserted::Created => StatusCode::CREATED,
+        Inserted::Existing => StatusCode::OK,
+    };
+    tracing::info!(map_id = %map.id, width = map.grid.width(), height = map.grid.height(), ?inserted, "map uploaded");
+    Ok((status, Json(MapInfo::from(&*map))))
+}
+
+enum BodyKind {
+    Json,
+    Text,
+}
+
+fn body_kind(headers: &HeaderMap, body: &[u8]) -> Result<BodyKind, ApiError> {
+    let content_type = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("")
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    match content_type.as_str() {
+        "application/json" => Ok(BodyKind::Json),
+        "text/plain" => Ok(BodyKind::Text),
+        "" | "application/x-www-form-urlencoded" | "application/octet-stream" => {
+            let first = body.iter().find(|b| !b.is_ascii_whitespace());
+            Ok(if first == Some(&b'{') {
+                BodyKind::Json
+            } else {
+                BodyKind::Text
+            })
+        }
+        other => Err(ApiError::UnsupportedMediaType(format!(
+            "content type {other:?} is not a map format; use text/plain (.map) or application/json"
+        ))),
+    }
+}
+
+/// List stored maps.
+#[utoipa::path(get, path = "/maps", tag = "maps",
+    responses((status = 200, description = "Every stored map", body = MapList)))]
+pub async fn list_maps(State(state): State<AppState>) -> Json<MapList> {
+    let maps = state
+        .store
+        .list()
+        .iter()
+        .map(|m| MapInfo::from(&**m))
+        .collect();
+    Json(MapList { maps })
+}
+
+/// A map's metadata.
+#[utoipa::path(get, path = "/maps/{id}", tag = "maps",
+    params(("id" = String, Path, description = "Map id")),
+    responses(
+        (status = 200, description = "The map", body = MapInfo),
+        (status = 404, description = "`map_not_found`", body = ErrorBody),
+    ))]
+pub async fn get_map(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<MapInfo>, ApiError> {
+    let map = state.store.get(&id).ok_or(ApiError::MapNotFound(id))?;
+    Ok(Json(MapInfo::from(&*map)))
+}
+
+/// Remove a map. Plans already running on it finish normally.
+#[utoipa::path(delete, path = "/maps/{id}", tag = "maps",
+    params(("id" = String, Path, description = "Map id")),
+    responses(
+        (status = 204, description = "Removed"),
+        (status = 404, description = "`map_not_found`", body = ErrorBody),
+    ))]
+pub async fn delete_map(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<StatusCode, ApiError> {
+    if state.store.remove(&id) {
+        Ok(StatusCode::NO_CONTENT)
+    } else {
+        Err(ApiError::MapNotFound(id))
+    }
+}

@@ -1,0 +1,241 @@
+//! The map store: map id → `Arc` of a grid, a cache bounded in bytes.
+//!
+//! Uploaded maps are evicted least recently used first once the budget is exceeded; maps loaded
+//! from `--maps-dir` at start-up are pinned and never evicted. The lock is a std `Mutex` held only
+//! for map bookkeeping, never across a search: a plan clones the `Arc` and lets go, so eviction or
+//! deletion cannot break a plan in flight, and reading the store never waits on one.
+
+mod preload;
+
+pub use preload::{load_dir, PreloadError};
+
+use crate::grid::Grid;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+/// A stored map: its grid and what the API reports about it.
+#[derive(Debug)]
+pub struct StoredMap {
+    /// The map id: the content id for uploads, the file stem for preloaded maps.
+    pub id: String,
+    /// The optional name given at upload.
+    pub name: Option<String>,
+    /// Whether the map is exempt from eviction.
+    pub pinned: bool,
+    /// The grid, shared with plans in flight.
+    pub grid: Arc<Grid>,
+}
+
+impl StoredMap {
+    /// Bytes this map counts against the budget.
+    pub fn memory_bytes(&self) -> usize {
+        self.grid.memory_bytes() + self.id.len() + self.name.as_ref().map_or(0, String::len)
+    }
+}
+
+/// Why a map could not be stored.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum StoreError {
+    /// Even after evicting every unpinned map, the map does not fit the budget.
+    #[error("the map needs {needed} bytes but the cache budget leaves {available} bytes")]
+    CacheFull {
+        /// Bytes the map needs.
+        needed: usize,
+        /// Bytes that could be made free.
+        available: usize,
+    },
+}
+
+/// Whether an insert added a map or found it already there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Inserted {
+    /// The map is new.
+    Created,
+    /// A map with the same id (hence the same grid) was already stored.
+    Existing,
+}
+
+struct Slot {
+    map: Arc<StoredMap>,
+    last_used: u64,
+}
+
+#[derive(Default)]
+struct Inner {
+    maps: HashMap<String, Slot>,
+    clock: u64,
+    bytes: usize,
+}
+
+impl Inner {
+    fn touch(&mut self, id: &str) -> Option<Arc<StoredMap>> {
+        self.clock += 1;
+        let clock = self.clock;
+        self.maps.get_mut(id).map(|slot| {
+            slot.last_used = clock;
+            slot.map.clone()
+        })
+    }
+}
+
+/// The map cache. Cheap to share: wrap it in an `Arc`.
+pub struct MapStore {
+    budget: usize,
+    inner: Mutex<Inner>,
+}
+
+impl MapStore {
+    /// An empty store that keeps up to `budget` bytes of maps.
+    pub fn new(budget: usize) -> Self {
+        Self {
+            budget,
+            inner: Mutex::default(),
+        }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Inner> {
+        // Bookkeeping never panics midway, so a poisoned lock still holds consistent data.
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The map with this id, marking it recently used.
+    pub fn get(&self, id: &str) -> Option<Arc<StoredMap>> {
+        self.lock().touch(id)
+    }
+
+    /// Stores a grid under its content id (or `id` when given, as for preloaded files).
+    ///
+    /// Storing a grid whose id is already present keeps the stored one and reports
+    /// [`Inserted::Existing`]; that is what makes uploads idempotent.
+    pub fn insert(
+        &self,
+        grid: Grid,
+        id: Option<String>,
+        name: Option<String>,
+        pinned: bool,
+    ) -> Result<(Arc<StoredMap>, Inserted), StoreError> {
+        let id = id.unwrap_or_else(|| grid.content_id());
+        let mut inner = self.lock();
+        if let Some(existing) = inner.touch(&id) {
+            return Ok((existing, Inserted::Existing));
+        }
+        let map = Arc::new(StoredMap {
+            id: id.clone(),
+            name,
+            pinned,
+            grid: Arc::new(grid),
+        });
+        let needed = map.memory_bytes();
+        if !pinned {
+            Self::make_room(&mut inner, self.budget, needed)?;
+        }
+        inner.bytes += needed;
+        inner.clock += 1;
+        let last_used = inner.clock;
+        inner.maps.insert(
+            id,
+            Slot {
+                map: map.clone(),
+                last_used,
+            },
+        );
+        Ok((map, Inserted::Created))
+    }
+
+    /// Evicts least recently used unpinned maps until `needed` more bytes fit the budget.
+    fn make_room(inner: &mut Inner, budget: usize, needed: usize) -> Result<(), StoreError> {
+        let pinned: usize = inner
+            .maps
+            .values()
+            .filter(|s| s.map.pinned)
+            .map(|s| s.map.memory_bytes())
+            .sum();
+        let available = budget.saturating_sub(pinned);
+        if needed > available {
+            return Err(StoreError::CacheFull { needed, available });
+        }
+        while inner.bytes + needed > budget {
+            let victim = inner
+                .maps
+                .iter()
+                .filter(|(_, s)| !s.map.pinned)
+                .min_by_key(|(_, s)| s.last_used)
+                .map(|(id, _)| id.clone())
+                .expect("unpinned maps remain while over budget");
+            let slot = inner.maps.remove(&victim).unwrap();
+            inner.bytes -= slot.map.memory_bytes();
+            tracing::info!(map_id = %victim, "evicted map from cache");
+        }
+        Ok(())
+    }
+
+    /// Removes a map; `false` if there was none. Plans holding its grid finish normally.
+    pub fn remove(&self, id: &str) -> bool {
+        let mut inner = self.lock();
+        match inner.maps.remove(id) {
+            Some(slot) => {
+                inner.bytes -= slot.map.memory_bytes();
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Every stored map, sorted by id.
+    pub fn list(&self) -> Vec<Arc<StoredMap>> {
+        let mut maps: Vec<_> = self.lock().maps.values().map(|s| s.map.clone()).collect();
+        maps.sort_by(|a, b| a.id.cmp(&b.id));
+        maps
+    }
+
+    /// Number of maps and bytes they use.
+    pub fn usage(&self) -> (usize, usize) {
+        let inner = self.lock();
+        (inner.maps.len(), inner.bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(seed: u32) -> Grid {
+        Grid::from_fn(64, 64, move |x, y| (x * 31 + y * 17 + seed) % 5 != 0)
+    }
+
+    #[test]
+    fn uploads_are_idempotent() {
+        let store = MapStore::new(1 << 20);
+        let (a, first) = store.insert(grid(1), None, None, false).unwrap();
+        let (b, second) = store.insert(grid(1), None, None, false).unwrap();
+        assert_eq!((first, second), (Inserted::Created, Inserted::Existing));
+        assert_eq!(a.id, b.id);
+        assert_eq!(store.usage().0, 1);
+    }
+
+    #[test]
+    fn evicts_least_recently_used_but_never_pinned() {
+        let one = grid(0).memory_bytes() + 16;
+        let store = MapStore::new(3 * one);
+        let (pinned, _) = store.insert(grid(0), Some("p".into()), None, true).unwrap();
+        let (a, _) = store.insert(grid(1), None, None, false).unwrap();
+        let (b, _) = store.insert(grid(2), None, None, false).unwrap();
+        store.get(&a.id); // a is now more recent than b
+        let (c, _) = store.insert(grid(3), None, None, false).unwrap();
+        assert!(store.get(&b.id).is_none(), "b was least recently used");
+        assert!(store.get(&a.id).is_some());
+        assert!(store.get(&c.id).is_some());
+        assert!(store.get(&pinned.id).is_some());
+        // An evicted map's grid stays alive for whoever still holds it.
+        assert_eq!(b.grid.width(), 64);
+    }
+
+    #[test]
+    fn refuses_a_map_larger_than_the_budget() {
+        let store = MapStore::new(100);
+        assert!(matches!(
+            store.insert(grid(0), None, None, false),
+            Err(StoreError::CacheFull { .. })
+        ));
+    }
+}

@@ -1,0 +1,97 @@
+//! Running the service: logging, preloading maps, serving with graceful shutdown.
+
+use crate::config::{LogFormat, ServeConfig};
+use crate::http::{router, AppState};
+use crate::maps::load_dir;
+use std::future::Future;
+use tokio::net::TcpListener;
+
+/// Installs the global tracing subscriber: human-readable lines or JSON, filtered by `RUST_LOG`
+/// (default `info`).
+pub fn init_tracing(format: LogFormat) {
+    use tracing_subscriber::EnvFilter;
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt().with_env_filter(filter);
+    let _ = match format {
+        LogFormat::Text => builder.try_init(),
+        LogFormat::Json => builder.json().flatten_event(true).try_init(),
+    };
+}
+
+/// Serves `state` on `listener` until `shutdown` completes.
+///
+/// The maps of `--maps-dir` are loaded in the background after the socket is open; `/readyz`
+/// answers 503 until they are in. A bad map file stops the server with an error. When `shutdown`
+/// completes, new requests get 503 `shutting_down`, and the call returns once the requests in
+/// flight (and their plans) have finished.
+pub async fn run(
+    listener: TcpListener,
+    state: AppState,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    let (preload_failed_tx, preload_failed) = tokio::sync::oneshot::channel::<String>();
+    let preload_state = state.clone();
+    tokio::task::spawn_blocking(move || {
+        let dir = preload_state.config.maps_dir.clone();
+        match load_dir(&preload_state.store, &dir, &preload_state.limits()) {
+            Ok(ids) => {
+                tracing::info!(count = ids.len(), dir = %dir.display(), "preloaded maps; ready");
+                preload_state.set_ready();
+            }
+            Err(e) => {
+                let _ = preload_failed_tx.send(e.to_string());
+            }
+        }
+    });
+
+    let gate = state.clone();
+    let (failed_tx, mut failed_rx) = tokio::sync::watch::channel(None::<String>);
+    let stop = async move {
+        tokio::select! {
+            () = shutdown => {}
+            Ok(message) = preload_failed => {
+                tracing::error!(%message, "preloading maps failed; stopping");
+                let _ = failed_tx.send(Some(message));
+            }
+        }
+        tracing::info!("shutting down: refusing new requests, finishing those in flight");
+        gate.begin_shutdown();
+    };
+    axum::serve(listener, router(state))
+        .with_graceful_shutdown(stop)
+        .await?;
+    let failure = failed_rx.borrow_and_update().clone();
+    match failure {
+        Some(message) => Err(std::io::Error::other(message)),
+        None => Ok(()),
+    }
+}
+
+/// Completes on SIGINT (Ctrl-C) or SIGTERM.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => {}
+        () = terminate => {}
+    }
+}
+
+/// Binds `config.addr` and serves until SIGINT/SIGTERM.
+pub async fn serve(config: ServeConfig) -> std::io::Result<()> {
+    let listener = TcpListener::bind(config.addr).await?;
+    tracing::info!(addr = %listener.local_addr()?, workers = config.workers(), "gridplan listening");
+    run(listener, AppState::new(config), shutdown_signal()).await
+}
