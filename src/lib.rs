@@ -8,6 +8,7 @@
 //! - [`search`]: the planners (A*, Dijkstra) with reusable scratch memory and cancellation.
 //!   Pure Rust: no HTTP, no async runtime.
 //! - [`path`]: path metrics and the move-by-move path checker.
+//! - [`draw`]: SVG pictures of a plan, in the style of the paper's figures.
 //! - [`scen`]: Moving AI scenario files and the conformance / benchmark runner.
 //! - [`maps`]: the map store, a byte-bounded LRU cache of `Arc<Grid>`.
 //! - [`exec`]: the planning pool that runs searches off the async runtime.
@@ -22,6 +23,7 @@
 
 pub mod cli;
 pub mod config;
+pub mod draw;
 pub mod exec;
 pub mod grid;
 pub mod http;

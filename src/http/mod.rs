@@ -10,6 +10,7 @@ pub mod maps;
 pub mod metrics;
 pub mod openapi;
 pub mod plan;
+pub mod plan_request;
 mod request_id;
 
 use crate::config::ServeConfig;

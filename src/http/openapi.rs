@@ -23,7 +23,7 @@ use utoipa::OpenApi;
     components(schemas(
         maps::MapJson, maps::MapInfo, maps::MapList,
         plan::CreatePlanRequest, plan::Point, plan::PlanResponse, plan::PlanStats,
-        plan::FailedSearchStats, error::ErrorBody, health::Health,
+        plan::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
     )),
     tags(
         (name = "maps", description = "Upload and manage occupancy grid maps"),

@@ -2,16 +2,19 @@
 
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
-use super::maps::MapJson;
+pub use super::plan_request::{CreatePlanRequest, Point};
 use super::AppState;
-use crate::grid::{Cell, Grid};
-use crate::search::{Algorithm, Heuristic, Neighborhood, Plan, PlanError, Query, SearchStats};
+use crate::draw::{svg, Picture};
+use crate::grid::{inflate, Grid};
+use crate::search::{Plan, PlanError, Query, SearchStats};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
-use axum::extract::State;
+use axum::extract::{RawQuery, State};
+use axum::http::{header, HeaderMap};
+use axum::response::{IntoResponse, Response};
 use axum::routing::post;
 use axum::{Json, Router};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use utoipa::ToSchema;
@@ -21,126 +24,19 @@ pub fn router() -> Router<AppState> {
     Router::new().route("/plan", post(create_plan))
 }
 
-/// A cell: `x` is the column (0 = left), `y` the row (0 = the first row of the map).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema, PartialEq, Eq)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"x": 1, "y": 2}))]
-pub struct Point {
-    /// Column, 0 = left.
-    pub x: u32,
-    /// Row, 0 = the first row of the uploaded text or matrix.
-    pub y: u32,
-}
-
-impl From<Point> for Cell {
-    fn from(p: Point) -> Self {
-        Cell::new(p.x, p.y)
+/// How long the search may run: the request's `timeout_ms`, capped by the server.
+fn timeout(request: &CreatePlanRequest, cap: Duration) -> Result<Duration, ApiError> {
+    match request.timeout_ms {
+        None => Ok(cap),
+        Some(ms) if ms < 0 => Err(ApiError::InvalidRequest(format!(
+            "timeout_ms must not be negative, got {ms}"
+        ))),
+        Some(ms) => Ok(Duration::from_millis(ms as u64).min(cap)),
     }
 }
 
-impl From<Cell> for Point {
-    fn from(c: Cell) -> Self {
-        Point { x: c.x, y: c.y }
-    }
-}
-
-/// A planning request: a map (by id or inline), two cells, and search settings.
-#[derive(Debug, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"map_id": "random-50x50", "start": {"x": 0, "y": 0},
-    "goal": {"x": 49, "y": 49}, "algorithm": "astar", "neighborhood": 8,
-    "heuristic": "octile", "timeout_ms": 1000}))]
-pub struct CreatePlanRequest {
-    /// Id of a stored map. Give this or `map`.
-    pub map_id: Option<String>,
-    /// An inline map for one-shot requests, in either JSON form; it is not stored.
-    pub map: Option<MapJson>,
-    /// Where the path starts.
-    pub start: Point,
-    /// Where the path ends.
-    pub goal: Point,
-    /// `astar` (default) or `dijkstra`.
-    #[schema(example = "astar")]
-    pub algorithm: Option<String>,
-    /// 4 or 8 (default). Diagonal steps never cut corners: both orthogonally adjacent cells must
-    /// be free. Costs: 1 straight, √2 diagonal.
-    #[schema(example = 8)]
-    pub neighborhood: Option<u8>,
-    /// `octile` (default on 8), `manhattan` (default on 4), `euclidean`, `chebyshev`, `zero`.
-    /// Manhattan on an 8-neighbourhood overestimates, so its result is not guaranteed shortest.
-    /// Ignored by `dijkstra`.
-    #[schema(example = "octile")]
-    pub heuristic: Option<String>,
-    /// Deadline for the search in milliseconds, capped by the server's `--plan-timeout-ms`
-    /// (also the default).
-    #[schema(example = 1000)]
-    pub timeout_ms: Option<i64>,
-}
-
-const HEURISTICS: [(Heuristic, &str); 5] = [
-    (Heuristic::Octile, "octile"),
-    (Heuristic::Manhattan, "manhattan"),
-    (Heuristic::Euclidean, "euclidean"),
-    (Heuristic::Chebyshev, "chebyshev"),
-    (Heuristic::Zero, "zero"),
-];
-
-impl CreatePlanRequest {
-    /// The core query this request asks for, or `invalid_request` saying what is wrong.
-    fn query(&self) -> Result<Query, ApiError> {
-        let invalid = |m: String| ApiError::InvalidRequest(m);
-        let algorithm = match &self.algorithm {
-            None => Algorithm::AStar,
-            Some(name) => Algorithm::from_name(name).ok_or_else(|| {
-                invalid(format!(
-                    "unknown algorithm {name:?}; known algorithms: {}",
-                    Algorithm::known_names()
-                ))
-            })?,
-        };
-        let neighborhood = match self.neighborhood {
-            None | Some(8) => Neighborhood::Eight,
-            Some(4) => Neighborhood::Four,
-            Some(other) => {
-                return Err(invalid(format!("neighborhood must be 4 or 8, not {other}")))
-            }
-        };
-        let heuristic = match &self.heuristic {
-            None => None,
-            Some(name) => Some(
-                HEURISTICS
-                    .iter()
-                    .find(|(_, n)| n == name)
-                    .map(|(h, _)| *h)
-                    .ok_or_else(|| {
-                        let known: Vec<&str> = HEURISTICS.iter().map(|(_, n)| *n).collect();
-                        invalid(format!(
-                            "unknown heuristic {name:?}; known heuristics: {}",
-                            known.join(", ")
-                        ))
-                    })?,
-            ),
-        };
-        Ok(Query {
-            start: self.start.into(),
-            goal: self.goal.into(),
-            algorithm,
-            neighborhood,
-            heuristic,
-        })
-    }
-
-    /// How long the search may run.
-    fn timeout(&self, cap: Duration) -> Result<Duration, ApiError> {
-        match self.timeout_ms {
-            None => Ok(cap),
-            Some(ms) if ms < 0 => Err(ApiError::InvalidRequest(format!(
-                "timeout_ms must not be negative, got {ms}"
-            ))),
-            Some(ms) => Ok(Duration::from_millis(ms as u64).min(cap)),
-        }
-    }
-}
+/// Largest accepted `inflate` radius, in cells.
+const MAX_INFLATE: u32 = 64;
 
 /// The paper's five metrics plus generated nodes.
 #[derive(Debug, Serialize, ToSchema)]
@@ -161,6 +57,29 @@ pub struct PlanStats {
     pub search_time_us: f64,
     /// Microseconds from receiving the request to building the response.
     pub total_time_us: f64,
+    /// Length of the smoothed curve, with `smoothing: "bezier"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smoothed_length: Option<f64>,
+    /// Whether the 16-8 neighbourhood found no path and all 16 moves were used instead.
+    pub fallback_used: bool,
+    /// Where the two searches met, for bidirectional search.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub meeting_node: Option<Point>,
+    /// Nodes expanded by the forward search, for bidirectional search.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub expanded_forward: Option<u64>,
+    /// Nodes expanded by the backward search, for bidirectional search.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub expanded_backward: Option<u64>,
+}
+
+/// A point of a smoothed curve, in cell coordinates: cell centres are at whole numbers.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct CurvePoint {
+    /// Column coordinate.
+    pub x: f64,
+    /// Row coordinate.
+    pub y: f64,
 }
 
 /// The work done by a search that found no path (`no_path`, `plan_timeout`).
@@ -196,8 +115,15 @@ pub struct PlanResponse {
     pub algorithm: &'static str,
     /// Whether the path is guaranteed to be a shortest one.
     pub optimal: bool,
-    /// The cells from start to goal, each one legal move from the previous.
+    /// The cells from start to goal found by the search, each one legal move from the previous.
     pub path: Vec<Point>,
+    /// The path after co-linear node removal (Eq. 14), with `smoothing` `collinear` or `bezier`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<Point>>,
+    /// The Bezier-smoothed curve (Eq. 15) from start to goal, sampled at most 0.1 cells apart
+    /// and collision-free, with `smoothing: "bezier"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smoothed: Option<Vec<CurvePoint>>,
     /// Metrics of the path and the search.
     pub stats: PlanStats,
 }
@@ -212,11 +138,22 @@ impl PlanResponse {
             generated_nodes: plan.stats.counts.generated,
             search_time_us: micros(plan.stats.search_time),
             total_time_us: 0.0,
+            smoothed_length: plan.smoothed.as_deref().map(crate::path::polyline_length),
+            fallback_used: plan.fallback_used,
+            meeting_node: plan.meeting.map(Point::from),
+            expanded_forward: plan.expanded_per_direction.map(|e| e[0]),
+            expanded_backward: plan.expanded_per_direction.map(|e| e[1]),
         };
         let mut response = Self {
             algorithm: query.algorithm.name(),
             optimal: plan.optimal,
             path: plan.path.into_iter().map(Point::from).collect(),
+            waypoints: plan
+                .waypoints
+                .map(|w| w.into_iter().map(Point::from).collect()),
+            smoothed: plan
+                .smoothed
+                .map(|c| c.into_iter().map(|(x, y)| CurvePoint { x, y }).collect()),
             stats,
         };
         response.stats.total_time_us = micros(received.elapsed());
@@ -228,29 +165,41 @@ impl PlanResponse {
 ///
 /// The search runs on the planning pool, at most `--max-concurrent-plans` at once with a
 /// bounded queue behind them; it stops at its deadline or when the client disconnects.
+/// With `?format=svg` (or `Accept: image/svg+xml`) the answer is a picture of the plan in the
+/// style of the paper's figures instead: free and blocked cells, start green, goal blue,
+/// expanded nodes (forward circles, backward triangles), the path red, the smoothed curve green.
 #[utoipa::path(post, path = "/plan", tag = "plan",
     request_body = CreatePlanRequest,
+    params(("format" = Option<String>, Query, description = "`svg` for a picture instead of JSON")),
     responses(
-        (status = 200, description = "A path was found", body = PlanResponse),
-        (status = 400, description = "`invalid_request`: malformed JSON, missing or mistyped fields, unknown algorithm or heuristic, neighborhood other than 4/8, negative timeout", body = ErrorBody),
+        (status = 200, description = "A path was found (JSON, or an SVG picture with `format=svg`)",
+            content((PlanResponse = "application/json"), (String = "image/svg+xml"))),
+        (status = 400, description = "`invalid_request`: malformed JSON, missing or mistyped fields, unknown algorithm, preset or option value, neighborhood other than 4/8/16/\"16-8\", negative timeout, inflate over 64", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
         (status = 413, description = "`payload_too_large`, or `map_too_large` for an inline map", body = ErrorBody),
-        (status = 422, description = "`start_out_of_bounds`, `goal_out_of_bounds`, `start_blocked`, `goal_blocked`, `invalid_map` (inline map), or `no_path` / `plan_timeout` with `stats`", body = ErrorBody),
+        (status = 422, description = "`start_out_of_bounds`, `goal_out_of_bounds`, `start_blocked`, `goal_blocked` (also after inflation), `invalid_map` (inline map), or `no_path` / `plan_timeout` with `stats`", body = ErrorBody),
         (status = 503, description = "`overloaded` (with `Retry-After`) or `shutting_down`", body = ErrorBody),
     ))]
 pub async fn create_plan(
     State(state): State<AppState>,
+    RawQuery(raw_query): RawQuery,
+    headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
-) -> Result<Json<PlanResponse>, ApiError> {
+) -> Result<Response, ApiError> {
     let received = Instant::now();
+    let picture = wants_svg(raw_query.as_deref(), &headers)?;
     let body = read_body(body, state.config.max_body_bytes)?;
     let mut request: CreatePlanRequest = parse_json(&body)?;
-    let query = request.query()?;
-    let timeout = request.timeout(Duration::from_millis(state.config.plan_timeout_ms))?;
-    let grid = resolve_map(&state, &mut request)?;
+    let mut query = request.query()?;
+    query.record_expanded = picture;
+    let timeout = timeout(
+        &request,
+        Duration::from_millis(state.config.plan_timeout_ms),
+    )?;
+    let grid = resolve_map(&state, &mut request).await?;
     let result = state
         .pool
-        .run(grid, query.clone(), received + timeout)
+        .run(grid.clone(), query.clone(), received + timeout)
         .await?;
     let stats = match &result {
         Ok(plan) => Some(plan.stats),
@@ -260,20 +209,98 @@ pub async fn create_plan(
     if let Some(stats) = stats {
         state.metrics.observe_search(query.algorithm.name(), &stats);
     }
-    Ok(Json(PlanResponse::new(&query, result?, received)))
+    let plan = result?;
+    if picture {
+        return Ok(picture_response(&grid, &query, &plan));
+    }
+    Ok(Json(PlanResponse::new(&query, plan, received)).into_response())
 }
 
-/// The grid the request names: a stored map, or its inline one.
-fn resolve_map(state: &AppState, request: &mut CreatePlanRequest) -> Result<Arc<Grid>, ApiError> {
-    match (request.map_id.take(), request.map.take()) {
-        (Some(id), None) => state
-            .store
-            .get(&id)
-            .map(|m| m.grid.clone())
-            .ok_or(ApiError::MapNotFound(id)),
-        (None, Some(map)) => Ok(Arc::new(map.into_grid(&state.limits())?.0)),
-        _ => Err(ApiError::InvalidRequest(
-            "give exactly one of `map_id` or `map`".into(),
-        )),
+/// Whether the client asked for a picture.
+fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiError> {
+    for pair in raw_query.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
+        match pair.split_once('=') {
+            Some(("format", "svg")) => return Ok(true),
+            Some(("format", "json")) => return Ok(false),
+            _ => {
+                return Err(ApiError::InvalidRequest(format!(
+                    "unknown query parameter {pair:?}; only format=svg or format=json"
+                )))
+            }
+        }
     }
+    let accept = headers
+        .get(header::ACCEPT)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    Ok(accept.contains("image/svg+xml"))
+}
+
+fn picture_response(grid: &Grid, query: &Query, plan: &Plan) -> Response {
+    let title = format!(
+        "{}: cost {:.2}, {} expanded",
+        query.algorithm.name(),
+        plan.cost,
+        plan.stats.counts.expanded
+    );
+    let image = svg(&Picture {
+        grid,
+        start: query.start,
+        goal: query.goal,
+        path: &plan.path,
+        smoothed: plan.smoothed.as_deref(),
+        expanded_forward: &plan.expanded_cells[0],
+        expanded_backward: &plan.expanded_cells[1],
+        title: Some(&title),
+    });
+    ([(header::CONTENT_TYPE, "image/svg+xml")], image).into_response()
+}
+
+/// The grid the request names — a stored map or its inline one — grown by `inflate`.
+async fn resolve_map(
+    state: &AppState,
+    request: &mut CreatePlanRequest,
+) -> Result<Arc<Grid>, ApiError> {
+    let radius = request.inflate.unwrap_or(0);
+    if radius > MAX_INFLATE {
+        return Err(ApiError::InvalidRequest(format!(
+            "inflate must be at most {MAX_INFLATE} cells, got {radius}"
+        )));
+    }
+    let grid = match (request.map_id.take(), request.map.take()) {
+        (Some(id), None) => {
+            let map = state.store.get(&id).ok_or(ApiError::MapNotFound(id))?;
+            if radius == 0 {
+                return Ok(map.grid.clone());
+            }
+            if let Some(grid) = state.store.inflated(&map.id, radius) {
+                return Ok(grid);
+            }
+            let source = map.grid.clone();
+            let grown = Arc::new(run_blocking(move || inflate(&source, radius)).await?);
+            state.store.insert_inflated(&map.id, radius, grown.clone());
+            return Ok(grown);
+        }
+        (None, Some(map)) => map.into_grid(&state.limits())?.0,
+        _ => {
+            return Err(ApiError::InvalidRequest(
+                "give exactly one of `map_id` or `map`".into(),
+            ))
+        }
+    };
+    if radius == 0 {
+        return Ok(Arc::new(grid));
+    }
+    Ok(Arc::new(
+        run_blocking(move || inflate(&grid, radius)).await?,
+    ))
+}
+
+/// Runs CPU-heavy map work (inflation) off the async threads.
+async fn run_blocking<T: Send + 'static>(
+    work: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, ApiError> {
+    tokio::task::spawn_blocking(work)
+        .await
+        .map_err(|e| ApiError::Internal(format!("blocking task failed: {e}")))
 }

@@ -63,8 +63,33 @@ struct Slot {
 #[derive(Default)]
 struct Inner {
     maps: HashMap<String, Slot>,
+    /// Inflated versions of stored maps by (map id, radius); counted in `bytes` and dropped
+    /// with their map.
+    inflated: HashMap<(String, u32), Arc<Grid>>,
     clock: u64,
     bytes: usize,
+}
+
+impl Inner {
+    /// Removes a map and its inflated versions, returning whether it was there.
+    fn remove(&mut self, id: &str) -> bool {
+        let Some(slot) = self.maps.remove(id) else {
+            return false;
+        };
+        self.bytes -= slot.map.memory_bytes();
+        let derived: Vec<(String, u32)> = self
+            .inflated
+            .keys()
+            .filter(|(m, _)| m == id)
+            .cloned()
+            .collect();
+        for key in derived {
+            if let Some(grid) = self.inflated.remove(&key) {
+                self.bytes -= grid.memory_bytes();
+            }
+        }
+        true
+    }
 }
 
 impl Inner {
@@ -162,8 +187,7 @@ impl MapStore {
                 .min_by_key(|(_, s)| s.last_used)
                 .map(|(id, _)| id.clone())
                 .expect("unpinned maps remain while over budget");
-            let slot = inner.maps.remove(&victim).unwrap();
-            inner.bytes -= slot.map.memory_bytes();
+            inner.remove(&victim);
             tracing::info!(map_id = %victim, "evicted map from cache");
         }
         Ok(())
@@ -171,14 +195,28 @@ impl MapStore {
 
     /// Removes a map; `false` if there was none. Plans holding its grid finish normally.
     pub fn remove(&self, id: &str) -> bool {
+        self.lock().remove(id)
+    }
+
+    /// The cached inflation of map `id` by `radius`, if there is one.
+    pub fn inflated(&self, id: &str, radius: u32) -> Option<Arc<Grid>> {
         let mut inner = self.lock();
-        match inner.maps.remove(id) {
-            Some(slot) => {
-                inner.bytes -= slot.map.memory_bytes();
-                true
-            }
-            None => false,
+        inner.touch(id)?;
+        inner.inflated.get(&(id.to_string(), radius)).cloned()
+    }
+
+    /// Caches an inflation of map `id` (computed by the caller, outside the lock). It is kept
+    /// only while its map is stored and the budget allows; otherwise it is simply not cached.
+    pub fn insert_inflated(&self, id: &str, radius: u32, grid: Arc<Grid>) {
+        let mut inner = self.lock();
+        if !inner.maps.contains_key(id) || inner.inflated.contains_key(&(id.to_string(), radius)) {
+            return;
         }
+        if inner.bytes + grid.memory_bytes() > self.budget {
+            return;
+        }
+        inner.bytes += grid.memory_bytes();
+        inner.inflated.insert((id.to_string(), radius), grid);
     }
 
     /// Every stored map, sorted by id.

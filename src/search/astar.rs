@@ -119,7 +119,9 @@ fn search(
         }
         scratch.close(cell);
         counts.expanded += 1;
-        if counts.expanded % Stop::CHECK_EVERY == 0 {
+        // Poll on the first expansion (so an expired deadline stops at once) and every
+        // CHECK_EVERY after.
+        if counts.expanded % Stop::CHECK_EVERY == 1 {
             if let Some(reason) = stop.check() {
                 return Outcome::Stopped(reason);
             }

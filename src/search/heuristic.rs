@@ -20,10 +20,12 @@ pub enum Heuristic {
 
 impl Heuristic {
     /// The default for a neighbourhood: octile on 8, Manhattan on 4.
+    /// Euclidean with knight moves, the strongest of these that stays admissible there.
     pub fn default_for(neighborhood: Neighborhood) -> Self {
         match neighborhood {
             Neighborhood::Four => Heuristic::Manhattan,
             Neighborhood::Eight => Heuristic::Octile,
+            Neighborhood::Sixteen | Neighborhood::SixteenEight => Heuristic::Euclidean,
         }
     }
 
@@ -32,8 +34,18 @@ impl Heuristic {
     ///
     /// Each of these is also consistent where it is admissible, which is what lets the search
     /// close a node on its first expansion.
+    ///
+    /// With knight moves only Euclidean, Chebyshev and zero qualify: a (2, 1) move costs √5 ≈
+    /// 2.236, less than its octile (2.414) or Manhattan (3) distance.
     pub fn is_admissible(self, neighborhood: Neighborhood) -> bool {
-        !(self == Heuristic::Manhattan && neighborhood == Neighborhood::Eight)
+        match neighborhood {
+            Neighborhood::Four => true,
+            Neighborhood::Eight => self != Heuristic::Manhattan,
+            Neighborhood::Sixteen | Neighborhood::SixteenEight => matches!(
+                self,
+                Heuristic::Euclidean | Heuristic::Chebyshev | Heuristic::Zero
+            ),
+        }
     }
 
     /// The estimate for a remaining offset of `dx` columns and `dy` rows (both ≥ 0).

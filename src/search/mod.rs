@@ -3,18 +3,30 @@
 //! [`plan`] is the single entry point: it validates the endpoints, runs the chosen algorithm
 //! with reusable [`Scratch`] memory, and measures the search.
 
+mod adaptive;
 mod astar;
 mod cost;
+mod general;
 mod heuristic;
 mod moves;
+mod moves16;
 mod open_list;
+mod options;
+mod preset;
 mod scratch;
 mod stop;
 
+pub use adaptive::{AdaptiveWeight, ObstacleSums};
 pub use astar::Counts;
 pub use cost::Cost;
+pub use general::GeneralScratch;
 pub use heuristic::Heuristic;
 pub use moves::{Direction, MoveTable, Neighborhood};
+pub use moves16::{is_legal, toward_target, Move, MOVES};
+pub use options::{
+    turn_penalty_for_angle, AdaptiveFormula, CornerRule, Meeting, OpenListKind, TurnPenalty, Weight,
+};
+pub use preset::{Preset, Smoothing};
 pub use scratch::Scratch;
 pub use stop::{Stop, StopReason};
 
@@ -30,13 +42,17 @@ pub enum Algorithm {
     AStar,
     /// Dijkstra's algorithm: A* with a zero heuristic, always optimal, expands the most.
     Dijkstra,
+    /// Wang et al.'s improved A* (Symmetry 2024): A* with the paper's elements switched on by
+    /// a [`Preset`]; not optimal.
+    ImprovedAStar,
 }
 
 impl Algorithm {
     /// Every algorithm with its wire name.
-    pub const ALL: [(Algorithm, &'static str); 2] = [
+    pub const ALL: [(Algorithm, &'static str); 3] = [
         (Algorithm::AStar, "astar"),
         (Algorithm::Dijkstra, "dijkstra"),
+        (Algorithm::ImprovedAStar, "improved_astar"),
     ];
 
     /// The wire name (`"astar"`, `"dijkstra"`).
@@ -69,6 +85,20 @@ pub struct Query {
     /// The A* heuristic; `None` takes [`Heuristic::default_for`] the neighbourhood. Dijkstra
     /// ignores it.
     pub heuristic: Option<Heuristic>,
+    /// When a diagonal step may pass between two cells.
+    pub corner_rule: CornerRule,
+    /// The open list's data structure.
+    pub open_list: OpenListKind,
+    /// The weight on the heuristic.
+    pub weight: Weight,
+    /// The paper's turn penalty t(θ), if any.
+    pub turn_penalty: Option<TurnPenalty>,
+    /// Bidirectional search with this stopping rule, if any.
+    pub bidirectional: Option<Meeting>,
+    /// Post-processing of the found path.
+    pub smoothing: Smoothing,
+    /// Whether to return the expanded cells (for pictures).
+    pub record_expanded: bool,
 }
 
 impl Query {
@@ -80,6 +110,13 @@ impl Query {
             algorithm: Algorithm::AStar,
             neighborhood: Neighborhood::Eight,
             heuristic: None,
+            corner_rule: CornerRule::NoCut,
+            open_list: OpenListKind::Heap,
+            weight: Weight::One,
+            turn_penalty: None,
+            bidirectional: None,
+            smoothing: Smoothing::None,
+            record_expanded: false,
         }
     }
 
@@ -87,15 +124,22 @@ impl Query {
     pub fn effective_heuristic(&self) -> Heuristic {
         match self.algorithm {
             Algorithm::Dijkstra => Heuristic::Zero,
-            Algorithm::AStar => self
+            Algorithm::AStar | Algorithm::ImprovedAStar => self
                 .heuristic
                 .unwrap_or(Heuristic::default_for(self.neighborhood)),
         }
     }
 
     /// Whether the result is guaranteed to be a shortest path.
+    ///
+    /// That takes an admissible heuristic, weight 1, no turn penalty, the full neighbourhood (the
+    /// 16-8 pruning can skip the best move) and, if bidirectional, the optimal stopping rule.
     pub fn is_optimal(&self) -> bool {
         self.effective_heuristic().is_admissible(self.neighborhood)
+            && self.weight.is_one()
+            && self.turn_penalty.is_none()
+            && self.neighborhood != Neighborhood::SixteenEight
+            && matches!(self.bidirectional, None | Some(Meeting::Optimal))
     }
 }
 
@@ -121,6 +165,18 @@ pub struct Plan {
     pub optimal: bool,
     /// Work done.
     pub stats: SearchStats,
+    /// The path after co-linear node removal (Eq. 14), when smoothing was asked for.
+    pub waypoints: Option<Vec<Cell>>,
+    /// The Bezier-smoothed curve (Eq. 15) in cell coordinates, when asked for.
+    pub smoothed: Option<Vec<(f64, f64)>>,
+    /// Where the two searches met, for bidirectional search.
+    pub meeting: Option<Cell>,
+    /// Expanded nodes per direction (forward, backward), for bidirectional search.
+    pub expanded_per_direction: Option<[u64; 2]>,
+    /// Whether the pruned 16-8 neighbourhood failed and all 16 moves were used.
+    pub fallback_used: bool,
+    /// Expanded cells (forward, backward) when the query recorded them.
+    pub expanded_cells: [Vec<Cell>; 2],
 }
 
 /// Why no plan was returned.
@@ -185,34 +241,103 @@ pub fn plan(
     stop: &Stop,
 ) -> Result<Plan, PlanError> {
     validate_endpoints(grid, query)?;
-    let moves = MoveTable::new(grid, query.neighborhood);
-    let mut counts = Counts::default();
     let started = Instant::now();
-    let outcome = astar::astar(
-        grid,
-        &moves,
-        query.effective_heuristic(),
-        query.start,
-        query.goal,
-        scratch,
-        stop,
-        &mut counts,
-    );
-    let stats = SearchStats {
-        counts,
-        search_time: started.elapsed(),
+    let found = if general::needed(query) {
+        let result = general::search(grid, query, &mut scratch.general, stop);
+        let counts = Counts {
+            expanded: result.counts[0].expanded + result.counts[1].expanded,
+            generated: result.counts[0].generated + result.counts[1].generated,
+        };
+        let stats = SearchStats {
+            counts,
+            search_time: started.elapsed(),
+        };
+        match (result.path, result.stopped) {
+            (Some(path), _) => Found {
+                path,
+                stats,
+                meeting: result.meeting,
+                expanded_per_direction: query
+                    .bidirectional
+                    .map(|_| [result.counts[0].expanded, result.counts[1].expanded]),
+                fallback_used: result.fallback_used,
+                expanded_cells: result.expanded,
+            },
+            (None, Some(reason)) => return Err(stopped(reason, stats)),
+            (None, None) => return Err(PlanError::NoPath(stats)),
+        }
+    } else {
+        let moves = MoveTable::new(grid, query.neighborhood);
+        let mut counts = Counts::default();
+        let outcome = astar::astar(
+            grid,
+            &moves,
+            query.effective_heuristic(),
+            query.start,
+            query.goal,
+            scratch,
+            stop,
+            &mut counts,
+        );
+        let stats = SearchStats {
+            counts,
+            search_time: started.elapsed(),
+        };
+        match outcome {
+            astar::Outcome::Found(path) => Found {
+                path,
+                stats,
+                ..Found::default()
+            },
+            astar::Outcome::Exhausted => return Err(PlanError::NoPath(stats)),
+            astar::Outcome::Stopped(reason) => return Err(stopped(reason, stats)),
+        }
     };
-    match outcome {
-        astar::Outcome::Found(path) => Ok(Plan {
-            cost: path::path_cost(&path),
-            inflection_nodes: path::inflection_nodes(&path),
+    Ok(found.into_plan(grid, query))
+}
+
+fn stopped(reason: StopReason, stats: SearchStats) -> PlanError {
+    match reason {
+        StopReason::Deadline => PlanError::Timeout(stats),
+        StopReason::Cancelled => PlanError::Cancelled(stats),
+    }
+}
+
+/// A search's raw result before metrics and post-processing.
+#[derive(Default)]
+struct Found {
+    path: Vec<Cell>,
+    stats: SearchStats,
+    meeting: Option<Cell>,
+    expanded_per_direction: Option<[u64; 2]>,
+    fallback_used: bool,
+    expanded_cells: [Vec<Cell>; 2],
+}
+
+impl Found {
+    fn into_plan(self, grid: &Grid, query: &Query) -> Plan {
+        let (waypoints, smoothed) = match query.smoothing {
+            Smoothing::None => (None, None),
+            Smoothing::Collinear => (Some(path::remove_collinear(&self.path)), None),
+            Smoothing::Bezier => {
+                let waypoints = path::remove_collinear(&self.path);
+                let curve = path::bezier_smooth(grid, &waypoints);
+                (Some(waypoints), Some(curve))
+            }
+        };
+        Plan {
+            cost: path::path_cost(&self.path),
+            inflection_nodes: path::inflection_nodes(&self.path),
             optimal: query.is_optimal(),
-            path,
-            stats,
-        }),
-        astar::Outcome::Exhausted => Err(PlanError::NoPath(stats)),
-        astar::Outcome::Stopped(StopReason::Deadline) => Err(PlanError::Timeout(stats)),
-        astar::Outcome::Stopped(StopReason::Cancelled) => Err(PlanError::Cancelled(stats)),
+            path: self.path,
+            stats: self.stats,
+            waypoints,
+            smoothed,
+            meeting: self.meeting,
+            expanded_per_direction: self.expanded_per_direction,
+            fallback_used: self.fallback_used,
+            expanded_cells: self.expanded_cells,
+        }
     }
 }
 

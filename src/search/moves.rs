@@ -67,10 +67,18 @@ impl Direction {
 pub enum Neighborhood {
     /// The four straight moves.
     Four,
-    /// Straight and diagonal moves; a diagonal needs both orthogonally adjacent cells free, so
-    /// a path never cuts a corner (the Moving AI rule, safe for a robot of real width).
+    /// Straight and diagonal moves; under the default corner rule a diagonal needs both
+    /// orthogonally adjacent cells free, so a path never cuts a corner (the Moving AI rule, safe
+    /// for a robot of real width).
     #[default]
     Eight,
+    /// The 8 unit moves plus the 8 knight moves (±1, ±2), (±2, ±1) of cost √5; a knight move
+    /// needs both cells its centre line crosses free (the paper's Eq. 7).
+    Sixteen,
+    /// The paper's 16-neighbour 8-direction rule (Section 4.1): of the 16 moves, only the 8 in
+    /// the half-plane toward the target are tried. If that empties the open list, the search is
+    /// repeated with all 16 moves and the response says a fallback was used.
+    SixteenEight,
 }
 
 impl Neighborhood {
@@ -78,7 +86,8 @@ impl Neighborhood {
     pub const fn size(self) -> u8 {
         match self {
             Neighborhood::Four => 4,
-            Neighborhood::Eight => 8,
+            Neighborhood::Eight | Neighborhood::SixteenEight => 8,
+            Neighborhood::Sixteen => 16,
         }
     }
 }
@@ -108,7 +117,7 @@ impl MoveTable {
     }
 }
 
-/// The legal moves given which neighbours are free.
+/// The legal moves given which neighbours are free (the fast planner serves only 4 and 8).
 fn legal_moves(free: u8, neighborhood: Neighborhood) -> u8 {
     let straight = free & 0x0F;
     if neighborhood == Neighborhood::Four {

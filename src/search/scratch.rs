@@ -7,6 +7,7 @@
 //! [`Cost`] that is 12 bytes per cell.
 
 use super::cost::Cost;
+use super::general::GeneralScratch;
 use super::open_list::OpenList;
 
 const GENERATION_SHIFT: u32 = 5;
@@ -21,6 +22,8 @@ pub struct Scratch {
     stamps: Vec<u32>,
     costs: Vec<Cost>,
     pub(crate) open: OpenList,
+    /// Memory of the general planner, allocated the first time it runs.
+    pub(crate) general: GeneralScratch,
 }
 
 impl Scratch {

@@ -1,0 +1,311 @@
+//! The `POST /plan` request body and its translation into a core [`Query`].
+//!
+//! Options follow the paper's elements (Wang et al., Symmetry 2024); each is valid with every
+//! planner. `improved_astar` starts from a preset (`paper` by default) and explicit options
+//! override it.
+
+use super::error::ApiError;
+use super::maps::MapJson;
+use crate::grid::Cell;
+use crate::search::{
+    AdaptiveFormula, Algorithm, CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Preset,
+    Query, Smoothing, TurnPenalty, Weight,
+};
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// A cell: `x` is the column (0 = left), `y` the row (0 = the first row of the map).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"x": 1, "y": 2}))]
+pub struct Point {
+    /// Column, 0 = left.
+    pub x: u32,
+    /// Row, 0 = the first row of the uploaded text or matrix.
+    pub y: u32,
+}
+
+impl From<Point> for Cell {
+    fn from(p: Point) -> Self {
+        Cell::new(p.x, p.y)
+    }
+}
+
+impl From<Cell> for Point {
+    fn from(c: Cell) -> Self {
+        Point { x: c.x, y: c.y }
+    }
+}
+
+/// A number or a word, for options that take either.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum NumberOrName {
+    /// A number, e.g. `8` or `1.5`.
+    Number(f64),
+    /// A name, e.g. `"16-8"` or `"adaptive"`.
+    Name(String),
+}
+
+/// `true`/`false` or a name, for `turn_penalty`.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum FlagOrName {
+    /// `true` is the paper's reading (`"bearing"`), `false` none.
+    Flag(bool),
+    /// `"bearing"`, `"heading"` or `"none"`.
+    Name(String),
+}
+
+/// A planning request: a map (by id or inline), two cells, and search settings.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"map_id": "random-50x50", "start": {"x": 0, "y": 0},
+    "goal": {"x": 49, "y": 49}, "algorithm": "astar", "neighborhood": 8,
+    "heuristic": "octile", "timeout_ms": 1000}))]
+pub struct CreatePlanRequest {
+    /// Id of a stored map. Give this or `map`.
+    pub map_id: Option<String>,
+    /// An inline map for one-shot requests, in either JSON form; it is not stored.
+    pub map: Option<MapJson>,
+    /// Where the path starts.
+    pub start: Point,
+    /// Where the path ends.
+    pub goal: Point,
+    /// `astar` (default; optimal with an admissible heuristic), `dijkstra`, or `improved_astar`
+    /// (Wang et al. 2024: every element of the paper on, as set by `preset`).
+    #[schema(example = "astar")]
+    pub algorithm: Option<String>,
+    /// Settings bundle for `improved_astar`: `paper` (its default: the paper's Section 4 as
+    /// described) or `balanced` (faster than optimal A* on large maps, paths within a few percent
+    /// of optimal). Explicit options override the preset.
+    #[schema(example = "paper")]
+    pub preset: Option<String>,
+    /// `4`, `8` (default), `16` (8 unit moves plus 8 knight moves of cost √5; a knight move needs
+    /// both cells its centre line crosses free, Eq. 7), or `"16-8"`: the paper's 16-neighbour
+    /// 8-direction rule (Section 4.1), trying only the 8 moves in the half-plane toward the
+    /// target and falling back to all 16 if that finds no path (`stats.fallback_used`).
+    /// Costs: 1 straight, √2 diagonal, √5 knight.
+    #[schema(value_type = Object, example = 8)]
+    pub neighborhood: Option<NumberOrName>,
+    /// Diagonal steps: `no_cut` (default: both orthogonally adjacent cells free, so paths never
+    /// cut a corner) or `paper` (blocked only when both are obstacles, the paper's Figure 5).
+    #[schema(example = "no_cut")]
+    pub corner_rule: Option<String>,
+    /// `octile` (default on 8), `manhattan` (default on 4, and the paper's choice), `euclidean`
+    /// (default on 16), `chebyshev`, `zero`. Manhattan overestimates with diagonals, and
+    /// octile with knight moves, so their results are not guaranteed shortest there.
+    /// Ignored by `dijkstra`.
+    #[schema(example = "octile")]
+    pub heuristic: Option<String>,
+    /// The weight w in f = g + t + w·h (Eq. 8): a number (weighted A*), or `"adaptive"`, the
+    /// paper's w(n) = exp(L(n) − (P(n) + V(n))) of Eq. 9–12 (distance ratio, obstacle density
+    /// toward the goal from a summed-area table, distance from the start–goal line).
+    #[schema(value_type = Object, example = "adaptive")]
+    pub heuristic_weight: Option<NumberOrName>,
+    /// Reading of the garbled Eq. 9 for `heuristic_weight: "adaptive"`: `exp_l_minus_p_plus_v`
+    /// (default, exp(L − (P + V))), `exp_l_minus_p_then_plus_v` (exp(L − P + V)),
+    /// `exp_l_minus_p_outside_plus_v` (exp(L − P) + V), `exp_l_over_p_plus_v` (exp(L)/(P + V)),
+    /// `exp_of_l_over_p_plus_v` (exp(L/(P + V))).
+    pub adaptive_formula: Option<String>,
+    /// The turn penalty t(θ) of Eq. 13 added to f, θ quantised to 22.5° (t = θ/90°):
+    /// `true`/`"bearing"` — θ between the move and the line to the target (the paper's text);
+    /// `"heading"` — θ between the move and the previous move; `false`/`"none"`.
+    #[schema(value_type = Object, example = "bearing")]
+    pub turn_penalty: Option<FlagOrName>,
+    /// Search from both ends at once, alternating expansions (Section 4.4).
+    pub bidirectional: Option<bool>,
+    /// When a bidirectional search stops: `first_meeting` (the paper's; default) or `optimal`
+    /// (when the best meeting cost is no larger than the smallest f on either side: with an
+    /// admissible heuristic, A*'s optimal cost).
+    #[schema(example = "first_meeting")]
+    pub meeting: Option<String>,
+    /// Open list: `heap` (binary min-heap, default; the paper's Table 3 element) or `list`
+    /// (a sorted list, the traditional A* the paper starts from).
+    #[schema(example = "heap")]
+    pub open_list: Option<String>,
+    /// Post-processing: `none`, `collinear` (Eq. 14: drop the middle node of every collinear
+    /// triple; adds `waypoints`) or `bezier` (collinear removal, then a cubic Bezier, Eq. 15, at
+    /// each turning point, shrunk wherever it would touch a blocked cell; adds `smoothed`).
+    #[schema(example = "none")]
+    pub smoothing: Option<String>,
+    /// Robot radius in cells (default 0): obstacles are grown by it before planning, the paper's
+    /// "regularised and expanded" map (Section 2). Cached per map and radius.
+    #[schema(example = 0)]
+    pub inflate: Option<u32>,
+    /// Deadline for the search in milliseconds, capped by the server's `--plan-timeout-ms`
+    /// (also the default).
+    #[schema(example = 1000)]
+    pub timeout_ms: Option<i64>,
+}
+
+const HEURISTICS: [(Heuristic, &str); 5] = [
+    (Heuristic::Octile, "octile"),
+    (Heuristic::Manhattan, "manhattan"),
+    (Heuristic::Euclidean, "euclidean"),
+    (Heuristic::Chebyshev, "chebyshev"),
+    (Heuristic::Zero, "zero"),
+];
+const CORNER_RULES: [(CornerRule, &str); 2] =
+    [(CornerRule::NoCut, "no_cut"), (CornerRule::Paper, "paper")];
+const OPEN_LISTS: [(OpenListKind, &str); 2] =
+    [(OpenListKind::Heap, "heap"), (OpenListKind::List, "list")];
+const MEETINGS: [(Meeting, &str); 2] = [
+    (Meeting::FirstMeeting, "first_meeting"),
+    (Meeting::Optimal, "optimal"),
+];
+const SMOOTHINGS: [(Smoothing, &str); 3] = [
+    (Smoothing::None, "none"),
+    (Smoothing::Collinear, "collinear"),
+    (Smoothing::Bezier, "bezier"),
+];
+const FORMULAS: [(AdaptiveFormula, &str); 5] = [
+    (AdaptiveFormula::ExpLMinusPPlusV, "exp_l_minus_p_plus_v"),
+    (
+        AdaptiveFormula::ExpLMinusPThenPlusV,
+        "exp_l_minus_p_then_plus_v",
+    ),
+    (
+        AdaptiveFormula::ExpLMinusPOutsidePlusV,
+        "exp_l_minus_p_outside_plus_v",
+    ),
+    (AdaptiveFormula::ExpLOverPPlusV, "exp_l_over_p_plus_v"),
+    (AdaptiveFormula::ExpOfLOverPPlusV, "exp_of_l_over_p_plus_v"),
+];
+const TURNS: [(Option<TurnPenalty>, &str); 3] = [
+    (Some(TurnPenalty::Bearing), "bearing"),
+    (Some(TurnPenalty::Heading), "heading"),
+    (None, "none"),
+];
+
+/// Looks `name` up in a table of wire names, or says which names `field` accepts.
+fn lookup<T: Copy>(field: &str, name: &str, table: &[(T, &str)]) -> Result<T, ApiError> {
+    table
+        .iter()
+        .find(|(_, n)| *n == name)
+        .map(|(v, _)| *v)
+        .ok_or_else(|| {
+            let known: Vec<&str> = table.iter().map(|(_, n)| *n).collect();
+            ApiError::InvalidRequest(format!(
+                "unknown {field} {name:?}; known: {}",
+                known.join(", ")
+            ))
+        })
+}
+
+fn invalid(message: String) -> ApiError {
+    ApiError::InvalidRequest(message)
+}
+
+impl CreatePlanRequest {
+    /// The core query this request asks for, or `invalid_request` saying what is wrong.
+    pub fn query(&self) -> Result<Query, ApiError> {
+        let (start, goal) = (self.start.into(), self.goal.into());
+        let algorithm = match &self.algorithm {
+            None => Algorithm::AStar,
+            Some(name) => Algorithm::from_name(name).ok_or_else(|| {
+                invalid(format!(
+                    "unknown algorithm {name:?}; known algorithms: {}",
+                    Algorithm::known_names()
+                ))
+            })?,
+        };
+        let mut q = match (algorithm, &self.preset) {
+            (Algorithm::ImprovedAStar, preset) => {
+                let preset = match preset {
+                    None => Preset::Paper,
+                    Some(name) => lookup("preset", name, &Preset::ALL)?,
+                };
+                preset.query(start, goal)
+            }
+            (_, Some(_)) => {
+                return Err(invalid(
+                    "`preset` applies to algorithm \"improved_astar\" only".into(),
+                ))
+            }
+            (algorithm, None) => Query {
+                algorithm,
+                ..Query::new(start, goal)
+            },
+        };
+        if let Some(n) = &self.neighborhood {
+            q.neighborhood = parse_neighborhood(n)?;
+            if self.heuristic.is_none() && algorithm != Algorithm::ImprovedAStar {
+                q.heuristic = None; // the neighbourhood's own default
+            }
+        }
+        if let Some(name) = &self.heuristic {
+            q.heuristic = Some(lookup("heuristic", name, &HEURISTICS)?);
+        }
+        if let Some(name) = &self.corner_rule {
+            q.corner_rule = lookup("corner_rule", name, &CORNER_RULES)?;
+        }
+        if let Some(w) = &self.heuristic_weight {
+            q.weight = match w {
+                NumberOrName::Number(w) if w.is_finite() && *w >= 0.0 => Weight::Fixed(*w),
+                NumberOrName::Name(name) if name == "adaptive" => {
+                    Weight::Adaptive(AdaptiveFormula::default())
+                }
+                other => {
+                    return Err(invalid(format!(
+                    "heuristic_weight must be a non-negative number or \"adaptive\", not {other:?}"
+                )))
+                }
+            };
+        }
+        if let Some(name) = &self.adaptive_formula {
+            let formula = lookup("adaptive_formula", name, &FORMULAS)?;
+            match q.weight {
+                Weight::Adaptive(_) => q.weight = Weight::Adaptive(formula),
+                _ => {
+                    return Err(invalid(
+                        "adaptive_formula needs heuristic_weight \"adaptive\"".into(),
+                    ))
+                }
+            }
+        }
+        if let Some(t) = &self.turn_penalty {
+            q.turn_penalty = match t {
+                FlagOrName::Flag(true) => Some(TurnPenalty::Bearing),
+                FlagOrName::Flag(false) => None,
+                FlagOrName::Name(name) => lookup("turn_penalty", name, &TURNS)?,
+            };
+        }
+        if let Some(on) = self.bidirectional {
+            q.bidirectional = on.then_some(q.bidirectional.unwrap_or(Meeting::FirstMeeting));
+        }
+        if let Some(name) = &self.meeting {
+            let meeting = lookup("meeting", name, &MEETINGS)?;
+            if q.bidirectional.is_none() {
+                return Err(invalid("meeting needs bidirectional: true".into()));
+            }
+            q.bidirectional = Some(meeting);
+        }
+        if let Some(name) = &self.open_list {
+            q.open_list = lookup("open_list", name, &OPEN_LISTS)?;
+        }
+        if let Some(name) = &self.smoothing {
+            q.smoothing = lookup("smoothing", name, &SMOOTHINGS)?;
+        }
+        Ok(q)
+    }
+}
+
+fn parse_neighborhood(n: &NumberOrName) -> Result<Neighborhood, ApiError> {
+    match n {
+        NumberOrName::Number(v) if *v == 4.0 => Ok(Neighborhood::Four),
+        NumberOrName::Number(v) if *v == 8.0 => Ok(Neighborhood::Eight),
+        NumberOrName::Number(v) if *v == 16.0 => Ok(Neighborhood::Sixteen),
+        NumberOrName::Name(s) if s == "16-8" => Ok(Neighborhood::SixteenEight),
+        NumberOrName::Name(s) if matches!(s.as_str(), "4" | "8" | "16") => {
+            parse_neighborhood(&NumberOrName::Number(s.parse().unwrap()))
+        }
+        other => Err(invalid(format!(
+            "neighborhood must be 4, 8, 16 or \"16-8\", not {}",
+            match other {
+                NumberOrName::Number(v) => v.to_string(),
+                NumberOrName::Name(s) => format!("{s:?}"),
+            }
+        ))),
+    }
+}
