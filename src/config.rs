@@ -39,6 +39,10 @@ pub enum Command {
     Serve(ServeConfig),
     /// Run every scenario of a Moving AI `.map.scen` file and compare with its optimal column.
     Scen(ScenArgs),
+    /// Plan once on a `.map` file and print the JSON answer (optionally an SVG picture).
+    Plan(PlanArgs),
+    /// Rerun the paper's experiments (Wang et al. 2024, Section 5) on the sample maps.
+    Paper(PaperArgs),
     /// Write the sample maps (`maps/`) that the project generates.
     Maps(MapsArgs),
     /// Print the OpenAPI document.
@@ -124,6 +128,9 @@ pub struct ScenArgs {
     /// Planner to run.
     #[arg(long, default_value = "astar")]
     pub algorithm: String,
+    /// Further `POST /plan` options as a JSON object, e.g. '{"preset": "balanced"}'.
+    #[arg(long)]
+    pub options: Option<String>,
     /// Print one JSON summary object on the last line.
     #[arg(long)]
     pub json: bool,
@@ -135,4 +142,34 @@ pub struct MapsArgs {
     /// Folder to write the `.map` files to.
     #[arg(long, default_value = "maps")]
     pub out: PathBuf,
+}
+
+/// Arguments of `gridplan plan`.
+#[derive(Debug, Clone, Args)]
+pub struct PlanArgs {
+    /// The `.map` file.
+    pub map: PathBuf,
+    /// Start cell as X,Y.
+    #[arg(long)]
+    pub start: String,
+    /// Goal cell as X,Y.
+    #[arg(long)]
+    pub goal: String,
+    /// Options of `POST /plan` as a JSON object, e.g. '{"algorithm": "improved_astar"}'.
+    #[arg(long)]
+    pub options: Option<String>,
+    /// Also write the plan as an SVG picture to this file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+/// Arguments of `gridplan paper`.
+#[derive(Debug, Clone, Args)]
+pub struct PaperArgs {
+    /// Folder for the SVG figures (none written without it).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs per configuration; the median search time is reported.
+    #[arg(long, default_value_t = 101)]
+    pub repetitions: usize,
 }

@@ -2,7 +2,7 @@
 //!
 //! Each worker owns one [`Scratch`], so after warm-up a query allocates no per-cell memory, and
 //! memory is bounded by the number of workers rather than by how many blocking threads tokio
-//! happens to start. Jobs wait in a bounded queue; when it is full, [`PlanPool::submit`] refuses
+//! happens to start. Jobs wait in a bounded queue; when it is full, [`PlanPool::run`] refuses
 //! at once and the caller answers `503 overloaded` instead of letting latency grow without bound.
 //!
 //! A blocking search cannot be aborted from outside, so each job carries a [`Stop`] (deadline

@@ -14,6 +14,19 @@ fn main() -> ExitCode {
             Ok(_) => ExitCode::from(1),
             Err(e) => fail(&e),
         },
+        Some(Command::Plan(args)) => match gridplan::cli::run_plan(&args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail(&e),
+        },
+        Some(Command::Paper(args)) => {
+            match gridplan::cli::run_paper(args.out.as_deref(), args.repetitions) {
+                Ok(report) => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(&e),
+            }
+        }
         Some(Command::Maps(args)) => match gridplan::cli::write_sample_maps(&args) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => fail(&e),

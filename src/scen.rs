@@ -91,6 +91,9 @@ pub struct RunSummary {
     pub median_search: Duration,
     /// Expanded nodes, summed.
     pub expanded_nodes: u64,
+    /// Mean of path cost / optimal length over the scenarios with a path and a positive optimal
+    /// length: 1 for an optimal planner.
+    pub mean_cost_ratio: f64,
 }
 
 /// Runs every scenario with the settings of `template` (its start and goal are replaced).
@@ -98,6 +101,7 @@ pub struct RunSummary {
 /// Only the planner is timed: parsing and setup are outside `search_time`.
 pub fn run_scenarios(grid: &Grid, scenarios: &[Scenario], template: &Query) -> RunSummary {
     let mut scratch = Scratch::default();
+    let (mut ratio_sum, mut ratio_count) = (0.0, 0usize);
     let mut times = Vec::with_capacity(scenarios.len());
     let mut summary = RunSummary {
         scenarios: scenarios.len(),
@@ -119,6 +123,10 @@ pub fn run_scenarios(grid: &Grid, scenarios: &[Scenario], template: &Query) -> R
             }
         };
         times.push(stats.search_time);
+        if let Some(c) = cost.filter(|_| s.optimal > 0.0) {
+            ratio_sum += c / s.optimal;
+            ratio_count += 1;
+        }
         summary.search_time += stats.search_time;
         summary.expanded_nodes += stats.counts.expanded;
         if !cost.is_some_and(|c| matches_optimal(c, s.optimal)) {
@@ -132,6 +140,11 @@ pub fn run_scenarios(grid: &Grid, scenarios: &[Scenario], template: &Query) -> R
         }
     }
     times.sort();
+    summary.mean_cost_ratio = if ratio_count > 0 {
+        ratio_sum / ratio_count as f64
+    } else {
+        1.0
+    };
     summary.median_search = times.get(times.len() / 2).copied().unwrap_or_default();
     summary
 }

@@ -56,11 +56,26 @@ fn document_is_openapi_3_1_and_covers_every_endpoint() {
             "{schema} missing"
         );
     }
-    // Field docs become descriptions.
+    // Field docs become descriptions, with the paper references of the options.
+    let fields = &doc["components"]["schemas"]["CreatePlanRequest"]["properties"];
+    for (field, phrase) in [
+        ("corner_rule", "Figure 5"),
+        ("neighborhood", "16-8"),
+        ("heuristic_weight", "Eq. 9"),
+        ("turn_penalty", "Eq. 13"),
+        ("smoothing", "Eq. 15"),
+        ("meeting", "first_meeting"),
+        ("open_list", "Table 3"),
+        ("inflate", "Section 2"),
+        ("preset", "balanced"),
+    ] {
+        let description = fields[field]["description"].as_str().unwrap_or_default();
+        assert!(description.contains(phrase), "{field}: {description:?}");
+    }
+    // Options that take a number or a name say so in the schema.
+    let neighborhood = serde_json::to_string(&fields["neighborhood"]).unwrap();
     assert!(
-        doc["components"]["schemas"]["CreatePlanRequest"]["properties"]["neighborhood"]
-            ["description"]
-            .as_str()
-            .is_some_and(|d| d.contains("corner"))
+        neighborhood.contains("number") && neighborhood.contains("string"),
+        "{neighborhood}"
     );
 }

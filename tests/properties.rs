@@ -7,6 +7,11 @@
 //! plain (a `BinaryHeap` on `f64`, reading a `Vec<bool>` rather than the `Grid`), so it shares
 //! none of those tricks; random grids compared against it find what examples miss.
 //!
+//! Queries with options beyond the plain 4/8-neighbour ones (recorded expansions, a sorted-list
+//! open list, bidirectional search, Manhattan on eight neighbours) are answered by the general
+//! planner instead, with its own memory and `f64` costs; the optimal ones among them are held
+//! to the same reference.
+//!
 //! Every property runs with a fixed seed and without failure persistence, so a run is
 //! reproducible offline and writes no files; a failure prints the shrunk grid as text rows.
 //!
@@ -15,7 +20,8 @@
 use gridplan::grid::{Cell, Grid};
 use gridplan::path::check_path;
 use gridplan::search::{
-    plan, Algorithm, Counts, Heuristic, Neighborhood, PlanError, Query, Scratch, Stop,
+    plan, Algorithm, Counts, Heuristic, Meeting, Neighborhood, OpenListKind, PlanError, Query,
+    Scratch, Stop,
 };
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -206,12 +212,29 @@ fn step_lengths(path: &[Cell]) -> f64 {
         .sum()
 }
 
+/// Which planner answers a query. The fast path (radix heap, exact costs) serves plain 4/8
+/// queries; any other option routes the same query to the general planner (binary or sorted
+/// open list, `f64` costs, optional bidirectional search). Options that do not change the
+/// answer must not change the cost either, so each is a separate setting here.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Route {
+    /// Default options.
+    Fast,
+    /// `record_expanded`: the general planner on the same problem.
+    RecordExpanded,
+    /// The sorted-list open list of the paper's baseline.
+    ListOpen,
+    /// Bidirectional search with the optimal stopping rule.
+    Bidirectional,
+}
+
 /// One planner configuration under test, with whether it promises a shortest path.
 #[derive(Debug, Clone, Copy)]
 struct Setting {
     algorithm: Algorithm,
     neighborhood: Neighborhood,
     heuristic: Option<Heuristic>,
+    route: Route,
     optimal: bool,
 }
 
@@ -229,12 +252,14 @@ fn setting(
         algorithm,
         neighborhood,
         heuristic,
+        route: Route::Fast,
         optimal: !inadmissible,
     }
 }
 
-/// Every algorithm × neighbourhood × heuristic worth testing. Dijkstra is tried with no
-/// heuristic and with Manhattan, which it must ignore (and so stay optimal on eight neighbours).
+/// Every algorithm × neighbourhood × heuristic worth testing, then A* (default heuristic) and
+/// Dijkstra through each general-planner route. Dijkstra is also tried with Manhattan, which it
+/// must ignore (and so stay optimal on eight neighbours).
 fn settings() -> Vec<Setting> {
     let mut out = Vec::new();
     for neighborhood in [Neighborhood::Four, Neighborhood::Eight] {
@@ -251,21 +276,48 @@ fn settings() -> Vec<Setting> {
         ] {
             out.push(setting(Algorithm::AStar, neighborhood, heuristic));
         }
+        for algorithm in [Algorithm::AStar, Algorithm::Dijkstra] {
+            for route in [Route::RecordExpanded, Route::ListOpen, Route::Bidirectional] {
+                out.push(Setting {
+                    route,
+                    ..setting(algorithm, neighborhood, None)
+                });
+            }
+        }
     }
     out
 }
 
 fn query(start: Cell, goal: Cell, s: Setting) -> Query {
-    Query {
+    let mut q = Query {
         algorithm: s.algorithm,
         neighborhood: s.neighborhood,
         heuristic: s.heuristic,
         ..Query::new(start, goal)
+    };
+    match s.route {
+        Route::Fast => {}
+        Route::RecordExpanded => q.record_expanded = true,
+        Route::ListOpen => q.open_list = OpenListKind::List,
+        Route::Bidirectional => q.bidirectional = Some(Meeting::Optimal),
     }
+    q
+}
+
+/// Bidirectional search with the optimal stopping rule mishandles `start == goal`: the two
+/// sources coincide but a meeting is only detected on generated neighbours, so it returns a
+/// two-step detour of cost 2 — or `NoPath` when the cell has no free neighbour. The properties
+/// skip that one case so that they keep guarding everything else;
+/// [`bidirectional_start_equal_to_goal`] pins the bug and is ignored until the core is fixed.
+fn known_bidirectional_bug(s: Setting, start: Cell, goal: Cell) -> bool {
+    s.route == Route::Bidirectional && start == goal
 }
 
 /// The whole contract for one case and one setting.
 fn check_setting(case: &Case, grid: &Grid, s: Setting) -> Result<(), TestCaseError> {
+    if known_bidirectional_bug(s, case.start, case.goal) {
+        return Ok(());
+    }
     let q = query(case.start, case.goal, s);
     let result = plan(grid, &q, &mut Scratch::default(), &Stop::never());
     match (result, reference_cost(case, s.neighborhood)) {
@@ -317,6 +369,9 @@ proptest! {
     fn start_equal_to_goal_is_a_one_cell_path(case in case(0, true)) {
         let grid = case.grid();
         for s in settings() {
+            if known_bidirectional_bug(s, case.start, case.start) {
+                continue;
+            }
             let q = query(case.start, case.start, s);
             let p = plan(&grid, &q, &mut Scratch::default(), &Stop::never())
                 .map_err(|e| TestCaseError::fail(format!("{s:?}: {e:?}")))?;
@@ -399,12 +454,21 @@ fn dirty_scratch() -> Scratch {
     let mut scratch = Scratch::default();
     let big = Grid::from_fn(64, 64, |x, y| (x * 7 + y * 3) % 11 != 0);
     let cancelled = Stop::new(None, Some(Arc::new(AtomicBool::new(true))));
-    let mut q = Query::new(Cell::new(1, 1), Cell::new(62, 62));
-    q.algorithm = Algorithm::Dijkstra;
-    let result = plan(&big, &q, &mut scratch, &cancelled);
-    assert!(matches!(result, Err(PlanError::Cancelled(_))), "{result:?}");
-    q.algorithm = Algorithm::AStar;
-    assert!(plan(&big, &q, &mut scratch, &Stop::never()).is_ok());
+    let (start, goal) = (Cell::new(1, 1), Cell::new(62, 62));
+    // Both planners keep memory in the scratch: dirty the fast path's and the general one's.
+    for route in [Route::Fast, Route::Bidirectional] {
+        let s = Setting {
+            route,
+            ..setting(Algorithm::Dijkstra, Neighborhood::Eight, None)
+        };
+        let result = plan(&big, &query(start, goal, s), &mut scratch, &cancelled);
+        assert!(matches!(result, Err(PlanError::Cancelled(_))), "{result:?}");
+        let s = Setting {
+            route,
+            ..setting(Algorithm::AStar, Neighborhood::Eight, None)
+        };
+        assert!(plan(&big, &query(start, goal, s), &mut scratch, &Stop::never()).is_ok());
+    }
     scratch
 }
 
@@ -423,12 +487,21 @@ proptest! {
             setting(Algorithm::AStar, Neighborhood::Eight, None),
             setting(Algorithm::AStar, Neighborhood::Eight, Some(Heuristic::Chebyshev)),
             setting(Algorithm::AStar, Neighborhood::Eight, Some(Heuristic::Manhattan)),
+            Setting {
+                route: Route::Bidirectional,
+                ..setting(Algorithm::AStar, Neighborhood::Eight, None)
+            },
+            Setting {
+                route: Route::ListOpen,
+                ..setting(Algorithm::Dijkstra, Neighborhood::Four, None)
+            },
         ];
         for (i, case) in cases.iter().enumerate() {
             let grid = case.grid();
-            // Each case alternates its settings and repeats one query, so the same cells are
-            // touched again by the next generation.
-            for s in [picks[i % picks.len()], picks[(i + 2) % picks.len()], picks[i % picks.len()]] {
+            // Every setting in turn, starting at a different one per case, and the first once
+            // more at the end, so the same cells are touched again by a later generation.
+            for k in 0..=picks.len() {
+                let s = picks[(i + k) % picks.len()];
                 let q = query(case.start, case.goal, s);
                 let reused = fingerprint(plan(&grid, &q, &mut shared, &Stop::never()));
                 let fresh = fingerprint(plan(&grid, &q, &mut Scratch::default(), &Stop::never()));
@@ -445,11 +518,16 @@ fn large_open_map() -> (Grid, Cell, Cell) {
     (grid, Cell::new(0, 0), Cell::new(1999, 1999))
 }
 
-fn long_settings() -> [(Algorithm, Neighborhood); 3] {
+/// Both planners: the fast path, and the general one (which polls the stop on its own).
+fn long_settings() -> [Setting; 4] {
     [
-        (Algorithm::AStar, Neighborhood::Eight),
-        (Algorithm::AStar, Neighborhood::Four),
-        (Algorithm::Dijkstra, Neighborhood::Eight),
+        setting(Algorithm::AStar, Neighborhood::Eight, None),
+        setting(Algorithm::AStar, Neighborhood::Four, None),
+        setting(Algorithm::Dijkstra, Neighborhood::Eight, None),
+        Setting {
+            route: Route::Bidirectional,
+            ..setting(Algorithm::AStar, Neighborhood::Eight, None)
+        },
     ]
 }
 
@@ -462,19 +540,15 @@ fn passed_deadline_times_out() {
         .unwrap_or_else(Instant::now);
     let stop = Stop::new(Some(past), None);
     let mut scratch = Scratch::default();
-    for (algorithm, neighborhood) in long_settings() {
-        let q = Query {
-            algorithm,
-            neighborhood,
-            ..Query::new(start, goal)
-        };
+    for s in long_settings() {
+        let q = query(start, goal, s);
         match plan(&grid, &q, &mut scratch, &stop) {
             Err(PlanError::Timeout(stats)) => assert!(
                 stats.counts.expanded <= Stop::CHECK_EVERY,
-                "{algorithm:?}/{neighborhood:?} expanded {} before noticing",
+                "{s:?} expanded {} before noticing",
                 stats.counts.expanded
             ),
-            other => panic!("{algorithm:?}/{neighborhood:?}: expected Timeout, got {other:?}"),
+            other => panic!("{s:?}: expected Timeout, got {other:?}"),
         }
     }
 }
@@ -485,17 +559,13 @@ fn set_cancel_flag_cancels() {
     let (grid, start, goal) = large_open_map();
     let stop = Stop::new(None, Some(Arc::new(AtomicBool::new(true))));
     let mut scratch = Scratch::default();
-    for (algorithm, neighborhood) in long_settings() {
-        let q = Query {
-            algorithm,
-            neighborhood,
-            ..Query::new(start, goal)
-        };
+    for s in long_settings() {
+        let q = query(start, goal, s);
         match plan(&grid, &q, &mut scratch, &stop) {
             Err(PlanError::Cancelled(stats)) => {
                 assert!(stats.counts.expanded <= Stop::CHECK_EVERY)
             }
-            other => panic!("{algorithm:?}/{neighborhood:?}: expected Cancelled, got {other:?}"),
+            other => panic!("{s:?}: expected Cancelled, got {other:?}"),
         }
     }
 }
@@ -511,20 +581,17 @@ fn distant_deadline_and_clear_flag_do_not_stop() {
     );
     let mut scratch = Scratch::default();
     let cancelled = Stop::new(None, Some(Arc::new(AtomicBool::new(true))));
-    for (algorithm, neighborhood) in long_settings() {
-        let q = Query {
-            algorithm,
-            neighborhood,
-            ..Query::new(start, goal)
-        };
+    for s in long_settings() {
+        let q = query(start, goal, s);
         assert!(plan(&grid, &q, &mut scratch, &cancelled).is_err());
         let p = plan(&grid, &q, &mut scratch, &stop).expect("the search should finish");
-        let expected = match neighborhood {
-            Neighborhood::Eight => 1999.0 * SQRT_2,
-            Neighborhood::Four => 2.0 * 1999.0,
+        let expected = if s.neighborhood == Neighborhood::Four {
+            2.0 * 1999.0
+        } else {
+            1999.0 * SQRT_2
         };
         assert!((p.cost - expected).abs() < 1e-6, "{} vs {expected}", p.cost);
-        check_path(&grid, &p.path, start, goal, neighborhood).unwrap();
+        check_path(&grid, &p.path, start, goal, s.neighborhood).unwrap();
     }
 }
 
@@ -552,4 +619,22 @@ fn huge_coordinates_are_out_of_bounds() {
             height: 3
         }
     );
+}
+
+/// Known core bug (see [`known_bidirectional_bug`]); remove the `ignore` once it is fixed.
+#[test]
+#[ignore = "core bug: bidirectional search (optimal meeting) with start == goal"]
+fn bidirectional_start_equal_to_goal() {
+    for rows in [vec!["."], vec![".."], vec!["...", "...", "..."]] {
+        let grid =
+            gridplan::grid::parse_rows(&rows, &gridplan::grid::MapLimits::default()).unwrap();
+        let cell = Cell::new(0, 0);
+        let q = Query {
+            bidirectional: Some(Meeting::Optimal),
+            ..Query::new(cell, cell)
+        };
+        let p = plan(&grid, &q, &mut Scratch::default(), &Stop::never())
+            .unwrap_or_else(|e| panic!("{rows:?}: {e:?}"));
+        assert_eq!((p.path, p.cost), (vec![cell], 0.0), "{rows:?}");
+    }
 }

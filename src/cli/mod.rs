@@ -1,7 +1,11 @@
-//! The non-server subcommands: `scen` and `maps`.
+//! The non-server subcommands: `scen`, `plan`, `paper` and `maps`.
 
+mod paper;
+mod plan;
 mod scen;
 
+pub use paper::run_paper;
+pub use plan::run_plan;
 pub use scen::run_scen;
 
 use crate::config::MapsArgs;

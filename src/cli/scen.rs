@@ -1,23 +1,24 @@
 //! `gridplan scen`: runs a Moving AI scenario file, our conformance and benchmark runner.
 
 use crate::config::ScenArgs;
-use crate::grid::{parse_movingai, Cell, MapLimits};
+use crate::grid::{parse_movingai, MapLimits};
 use crate::scen::{parse_scen, run_scenarios};
-use crate::search::{Algorithm, Query};
 use std::path::Path;
 
 /// Runs every scenario of `args.file` and prints a summary; with `--json` the last stdout line
 /// is `{"scenarios", "mismatches", "search_time_s", "median_search_us", "expanded_nodes"}`.
 ///
-/// Returns the number of mismatches, so the caller can exit non-zero on any.
+/// Returns the number of mismatches of an optimal planner (0 for the others), so the caller can
+/// exit non-zero on any.
 pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
-    let algorithm = Algorithm::from_name(&args.algorithm).ok_or_else(|| {
-        format!(
-            "unknown algorithm {:?}; known algorithms: {}",
-            args.algorithm,
-            Algorithm::known_names()
-        )
-    })?;
+    let origin = serde_json::json!({"x": 0, "y": 0});
+    let request = super::plan::options_request(
+        args.options.as_deref(),
+        origin.clone(),
+        origin,
+        Some(&args.algorithm),
+    )?;
+    let template = request.query().map_err(|e| e.to_string())?;
     let read =
         |path: &Path| std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()));
     let scenarios =
@@ -53,13 +54,14 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
             grid.height()
         ));
     }
-    let template = Query {
-        algorithm,
-        ..Query::new(Cell::new(0, 0), Cell::new(0, 0))
-    };
     let summary = run_scenarios(&grid, &scenarios, &template);
-    for line in &summary.mismatch_examples {
-        eprintln!("mismatch: {line}");
+    // A planner that does not promise optimal paths is measured, not judged: its mismatches
+    // are expected, and the mean cost ratio says how far off it is.
+    let judged = template.is_optimal();
+    if judged {
+        for line in &summary.mismatch_examples {
+            eprintln!("mismatch: {line}");
+        }
     }
     let search_time_s = summary.search_time.as_secs_f64();
     let median_search_us = summary.median_search.as_secs_f64() * 1e6;
@@ -72,16 +74,19 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
                 "search_time_s": search_time_s,
                 "median_search_us": median_search_us,
                 "expanded_nodes": summary.expanded_nodes,
+                "mean_cost_ratio": summary.mean_cost_ratio,
+                "optimal": judged,
             })
         );
     } else {
         println!(
-            "{}: {} scenarios, {} mismatches, search time {search_time_s:.3} s (median {median_search_us:.1} µs), {} nodes expanded",
+            "{}: {} scenarios, {} mismatches, search time {search_time_s:.3} s (median {median_search_us:.1} µs), {} nodes expanded, mean cost / optimal {:.4}",
             args.file.display(),
             summary.scenarios,
             summary.mismatches,
-            summary.expanded_nodes
+            summary.expanded_nodes,
+            summary.mean_cost_ratio
         );
     }
-    Ok(summary.mismatches)
+    Ok(if judged { summary.mismatches } else { 0 })
 }

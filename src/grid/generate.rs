@@ -101,7 +101,7 @@ pub fn warehouse_map() -> Grid {
         // Cross aisles every 17 rows (3 wide) and a main aisle down the middle (4 wide).
         let cross_aisle = (y - 12) % 17 >= 14;
         let main_aisle = (58..62).contains(&x);
-        let side_aisle = x < 4 || x > W - 5;
+        let side_aisle = !(4..=W - 5).contains(&x);
         if cross_aisle || main_aisle || side_aisle || y > H - 4 {
             return true;
         }

@@ -9,9 +9,11 @@
 //! padded indices throughout.
 
 mod generate;
+mod inflate;
 mod parse;
 
 pub use generate::{random_map, warehouse_map, SampleMap};
+pub use inflate::inflate;
 pub use parse::{parse_cells, parse_movingai, parse_rows, MapError, MapLimits};
 
 use sha2::{Digest, Sha256};

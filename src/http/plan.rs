@@ -129,7 +129,8 @@ pub struct PlanResponse {
 }
 
 impl PlanResponse {
-    fn new(query: &Query, plan: Plan, received: Instant) -> Self {
+    /// The response for `plan`, timed from `received`.
+    pub fn new(query: &Query, plan: Plan, received: Instant) -> Self {
         let stats = PlanStats {
             path_cost: plan.cost,
             path_nodes: plan.path.len(),
@@ -218,16 +219,14 @@ pub async fn create_plan(
 
 /// Whether the client asked for a picture.
 fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiError> {
-    for pair in raw_query.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
-        match pair.split_once('=') {
-            Some(("format", "svg")) => return Ok(true),
-            Some(("format", "json")) => return Ok(false),
-            _ => {
-                return Err(ApiError::InvalidRequest(format!(
-                    "unknown query parameter {pair:?}; only format=svg or format=json"
-                )))
-            }
-        }
+    if let Some(pair) = raw_query.unwrap_or("").split('&').find(|p| !p.is_empty()) {
+        return match pair.split_once('=') {
+            Some(("format", "svg")) => Ok(true),
+            Some(("format", "json")) => Ok(false),
+            _ => Err(ApiError::InvalidRequest(format!(
+                "unknown query parameter {pair:?}; only format=svg or format=json"
+            ))),
+        };
     }
     let accept = headers
         .get(header::ACCEPT)

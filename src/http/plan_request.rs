@@ -86,7 +86,7 @@ pub struct CreatePlanRequest {
     /// 8-direction rule (Section 4.1), trying only the 8 moves in the half-plane toward the
     /// target and falling back to all 16 if that finds no path (`stats.fallback_used`).
     /// Costs: 1 straight, √2 diagonal, √5 knight.
-    #[schema(value_type = Object, example = 8)]
+    #[schema(inline, example = 8)]
     pub neighborhood: Option<NumberOrName>,
     /// Diagonal steps: `no_cut` (default: both orthogonally adjacent cells free, so paths never
     /// cut a corner) or `paper` (blocked only when both are obstacles, the paper's Figure 5).
@@ -101,7 +101,7 @@ pub struct CreatePlanRequest {
     /// The weight w in f = g + t + w·h (Eq. 8): a number (weighted A*), or `"adaptive"`, the
     /// paper's w(n) = exp(L(n) − (P(n) + V(n))) of Eq. 9–12 (distance ratio, obstacle density
     /// toward the goal from a summed-area table, distance from the start–goal line).
-    #[schema(value_type = Object, example = "adaptive")]
+    #[schema(inline, example = "adaptive")]
     pub heuristic_weight: Option<NumberOrName>,
     /// Reading of the garbled Eq. 9 for `heuristic_weight: "adaptive"`: `exp_l_minus_p_plus_v`
     /// (default, exp(L − (P + V))), `exp_l_minus_p_then_plus_v` (exp(L − P + V)),
@@ -111,7 +111,7 @@ pub struct CreatePlanRequest {
     /// The turn penalty t(θ) of Eq. 13 added to f, θ quantised to 22.5° (t = θ/90°):
     /// `true`/`"bearing"` — θ between the move and the line to the target (the paper's text);
     /// `"heading"` — θ between the move and the previous move; `false`/`"none"`.
-    #[schema(value_type = Object, example = "bearing")]
+    #[schema(inline, example = "bearing")]
     pub turn_penalty: Option<FlagOrName>,
     /// Search from both ends at once, alternating expansions (Section 4.4).
     pub bidirectional: Option<bool>,

@@ -1,5 +1,9 @@
 //! What happens after the search: measuring and checking paths.
 
+mod smooth;
+
+pub use smooth::{bezier_smooth, points_free, polyline_length, remove_collinear, SAMPLE_SPACING};
+
 use crate::grid::{Cell, Grid};
 use crate::search::Neighborhood;
 

@@ -33,30 +33,51 @@ pub struct Counts {
 /// the goal is shortest. With an inconsistent one (Manhattan on eight neighbours) a cell is still
 /// closed on its first expansion, so the path is valid but may be longer than necessary.
 ///
+/// With `weight` ≠ 1 it is weighted A* (f = g + w·h): `f` is then no longer monotone, and the
+/// radix heap raises a key below the last popped one to it, which expands such a node next —
+/// where a binary heap would put it too — with ties among those broken newest-first. The path is
+/// valid; its length is measured, not guaranteed (see the README's trade-off chart).
+///
 /// Complexity: O(n log n) for n generated nodes; memory lives in `scratch`.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn astar(
     grid: &Grid,
     moves: &MoveTable,
     heuristic: Heuristic,
+    weight: f64,
     start: Cell,
     goal: Cell,
     scratch: &mut Scratch,
     stop: &Stop,
     counts: &mut Counts,
 ) -> Outcome {
-    // One copy of the loop per heuristic, so the estimate inlines into it.
+    // One copy of the loop per heuristic, so the estimate inlines into it; plain A* keeps the
+    // exact `f` of `Heuristic::f`, weighted A* pays one multiplication.
     macro_rules! run {
         ($h:expr) => {
-            search(
-                grid,
-                moves,
-                start,
-                goal,
-                scratch,
-                stop,
-                counts,
-                |g, dx, dy| $h.f(g, dx, dy),
-            )
+            if weight == 1.0 {
+                search(
+                    grid,
+                    moves,
+                    start,
+                    goal,
+                    scratch,
+                    stop,
+                    counts,
+                    |g, dx, dy| $h.f(g, dx, dy),
+                )
+            } else {
+                search(
+                    grid,
+                    moves,
+                    start,
+                    goal,
+                    scratch,
+                    stop,
+                    counts,
+                    |g, dx, dy| g.value() + weight * $h.estimate(dx as f64, dy as f64),
+                )
+            }
         };
     }
     match heuristic {

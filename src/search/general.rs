@@ -135,7 +135,7 @@ impl Side {
     }
 }
 
-/// Memory of the general planner: one [`Side`] per search direction.
+/// Memory of the general planner: per-cell labels and an open list for each search direction.
 #[derive(Debug, Default)]
 pub struct GeneralScratch {
     sides: [Side; 2],
@@ -287,8 +287,7 @@ fn run(
             g + t + w * h
         };
 
-    for side in 0..sides_used {
-        let s = &mut scratch.sides[side];
+    for (side, s) in scratch.sides.iter_mut().enumerate().take(sides_used) {
         s.begin(padded_len, query.open_list);
         let source = dirs[side].source;
         let i = grid.padded_index(source);
@@ -455,7 +454,7 @@ fn finish(
 pub(crate) fn needed(query: &Query) -> bool {
     !matches!(query.neighborhood, Neighborhood::Four | Neighborhood::Eight)
         || query.corner_rule != super::CornerRule::NoCut
-        || !query.weight.is_one()
+        || matches!(query.weight, Weight::Adaptive(_))
         || query.turn_penalty.is_some()
         || query.bidirectional.is_some()
         || query.open_list != OpenListKind::Heap

@@ -242,7 +242,15 @@ pub fn plan(
 ) -> Result<Plan, PlanError> {
     validate_endpoints(grid, query)?;
     let started = Instant::now();
-    let found = if general::needed(query) {
+    let found = if query.start == query.goal {
+        // Already there; every planner agrees, and none needs to search.
+        Found {
+            path: vec![query.start],
+            meeting: query.bidirectional.map(|_| query.start),
+            expanded_per_direction: query.bidirectional.map(|_| [0, 0]),
+            ..Found::default()
+        }
+    } else if general::needed(query) {
         let result = general::search(grid, query, &mut scratch.general, stop);
         let counts = Counts {
             expanded: result.counts[0].expanded + result.counts[1].expanded,
@@ -269,10 +277,15 @@ pub fn plan(
     } else {
         let moves = MoveTable::new(grid, query.neighborhood);
         let mut counts = Counts::default();
+        let weight = match query.weight {
+            Weight::Fixed(w) => w,
+            Weight::One | Weight::Adaptive(_) => 1.0,
+        };
         let outcome = astar::astar(
             grid,
             &moves,
             query.effective_heuristic(),
+            weight,
             query.start,
             query.goal,
             scratch,

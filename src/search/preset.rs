@@ -57,7 +57,7 @@ impl Preset {
                 neighborhood: Neighborhood::Eight,
                 corner_rule: CornerRule::NoCut,
                 heuristic: Some(Heuristic::Octile),
-                weight: Weight::Fixed(1.5),
+                weight: Weight::Fixed(1.05),
                 turn_penalty: None,
                 bidirectional: None,
                 smoothing: super::Smoothing::Bezier,
