@@ -1160,12 +1160,3 @@ async fn overload_sheds_with_503_and_every_request_completes() {
         .await
         .ok(200);
 }
-#[tokio::test]
-async fn zz_probe() {
-    let api = Api::default_config();
-    let b = json!({"map": {"rows": ["..."]}, "start": {"x":0,"y":0}, "goal": {"x":2,"y":0}});
-    for q in ["/plan?colour=red", "/plan?format=svg&colour=red", "/plan?format=json&format=svg"] {
-        let r = api.post_json(q, &b).await;
-        println!("PROBE {q}: {} {:?}", r.status, r.header("content-type"));
-    }
-}

@@ -244,6 +244,40 @@ async fn svg_pictures_by_query_or_accept_header() {
         .await
         .unwrap();
     assert_eq!(response.headers()[header::CONTENT_TYPE], "image/svg+xml");
-    let (status, _, _) = post_plan(&app, "/plan?format=png", request(json!({}))).await;
-    assert_eq!(status, StatusCode::BAD_REQUEST);
+    for bad in ["/plan?format=png", "/plan?format=svg&colour=red"] {
+        let (status, _, _) = post_plan(&app, bad, request(json!({}))).await;
+        assert_eq!(status, StatusCode::BAD_REQUEST, "{bad}");
+    }
+    let (_, content_type, _) =
+        post_plan(&app, "/plan?format=svg&format=json", request(json!({}))).await;
+    assert!(content_type.starts_with("application/json"));
+}
+
+#[tokio::test]
+async fn jps_plans_optimally_and_refuses_options_it_cannot_honour() {
+    let (_, app) = app();
+    let (status, _, body) = post_plan(&app, "/plan", request(json!({"algorithm": "jps"}))).await;
+    assert_eq!(status, StatusCode::OK);
+    let jps: Value = serde_json::from_slice(&body).unwrap();
+    let (_, _, body) = post_plan(&app, "/plan", request(json!({}))).await;
+    let astar: Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(jps["optimal"], true);
+    let cost = |v: &Value| v["stats"]["path_cost"].as_f64().unwrap();
+    assert!((cost(&jps) - cost(&astar)).abs() < 1e-9);
+    for extra in [
+        json!({"algorithm": "jps", "neighborhood": 16}),
+        json!({"algorithm": "jps", "corner_rule": "paper"}),
+        json!({"algorithm": "jps", "heuristic": "zero"}),
+        json!({"algorithm": "jps", "bidirectional": true}),
+    ] {
+        let (status, _, _) = post_plan(&app, "/plan", request(extra.clone())).await;
+        assert_eq!(status, StatusCode::BAD_REQUEST, "{extra}");
+    }
+    let (status, _, _) = post_plan(
+        &app,
+        "/plan",
+        request(json!({"algorithm": "jps", "smoothing": "bezier"})),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
 }

@@ -11,10 +11,17 @@
 //!   is the sum of its steps.
 //! - Dijkstra must match on a sample of the small maps.
 //!
-//! Run: `cargo test --release --test movingai` (about SAMPLE_SECS s on a 2-core machine).
+//! Run: `cargo test --release --test movingai`. Measured on the 2-core development machine:
+//! 20 s (37 s of CPU over the test runner's two threads) when otherwise idle, 40 s while another
+//! build was compiling.
 //!
-//! The full run, every scenario of every file (34 270 rows), is ignored by default:
-//! `cargo test --release --test movingai -- --ignored` (about FULL_SECS s on the same machine).
+//! The full run, every scenario of every file (38 170 rows), is ignored by default:
+//!
+//! `cargo test --release --test movingai -- --ignored`
+//!
+//! It shares the maps out over two threads and took 285 s (370 s of CPU, while another build
+//! was compiling); single-threaded it took 302 s. The two 512 × 512 mazes are two thirds of
+//! that: `maze512-4-6` alone (13 720 rows) runs for 140–160 s, which bounds the wall time.
 
 use gridplan::grid::{parse_movingai, Cell, Grid, MapLimits};
 use gridplan::path::check_path;

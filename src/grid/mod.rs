@@ -185,6 +185,29 @@ impl Grid {
         bits as u32 & 0b111
     }
 
+    /// Sixty-four consecutive padded cells: bit `i` is cell `padded + i` (1 = free). Cells past
+    /// the end of storage read as blocked. This is what lets Jump Point Search scan a row 64
+    /// cells at a time.
+    #[inline]
+    pub fn bits_from(&self, padded: usize) -> u64 {
+        let (word, shift) = (padded / 64, padded % 64);
+        let lo = self.bits.get(word).copied().unwrap_or(0);
+        let hi = self.bits.get(word + 1).copied().unwrap_or(0);
+        lo >> shift | (hi << 1) << (63 - shift)
+    }
+
+    /// Sixty-four padded cells counting down: bit `i` is cell `padded − i` (1 = free); cells
+    /// before the start of storage read as blocked.
+    #[inline]
+    pub fn bits_before(&self, padded: usize) -> u64 {
+        let window = if padded >= 63 {
+            self.bits_from(padded - 63)
+        } else {
+            self.bits_from(0) << (63 - padded)
+        };
+        window.reverse_bits()
+    }
+
     /// Which of the eight neighbours of an on-map padded cell are free, one bit per
     /// [`Direction`](crate::search::Direction) in its declared order (N, E, S, W, NE, SE, SW, NW).
     ///
@@ -261,6 +284,21 @@ mod tests {
         let p = grid.padded_index(Cell::new(1, 1));
         // N blocked, E blocked, S free, W free, NE free, SE free, SW blocked, NW free.
         assert_eq!(grid.neighbour_mask(p), 0b1011_1100);
+    }
+
+    #[test]
+    fn bit_windows_read_cells_in_both_directions() {
+        let grid = Grid::from_fn(150, 3, |x, y| (x * 7 + y) % 3 != 0);
+        for p in [0, 1, 62, 63, 64, 100, 151, 300, grid.padded_len() - 1] {
+            let forward = grid.bits_from(p);
+            let backward = grid.bits_before(p);
+            for i in 0..64 {
+                let ahead = p + i < grid.padded_len() && grid.is_free_padded(p + i);
+                assert_eq!(forward >> i & 1 == 1, ahead, "from {p} + {i}");
+                let behind = p >= i && grid.is_free_padded(p - i);
+                assert_eq!(backward >> i & 1 == 1, behind, "before {p} - {i}");
+            }
+        }
     }
 
     #[test]

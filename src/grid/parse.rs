@@ -197,9 +197,14 @@ pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> 
 }
 
 fn parse_dimension(name: &str, value: &str) -> Result<u64, MapError> {
-    value
-        .parse::<u64>()
-        .map_err(|_| MapError::header(format!("`{name}` is not a whole number: {value:?}")))
+    match value.parse::<u64>() {
+        Ok(v) => Ok(v),
+        // Too many digits for a u64 is still a size, and far over any limit.
+        Err(_) if value.bytes().all(|b| b.is_ascii_digit()) => Ok(u64::MAX),
+        Err(_) => Err(MapError::header(format!(
+            "`{name}` is not a whole number: {value:?}"
+        ))),
+    }
 }
 
 /// Parses rows of map characters, one string per row (the JSON `{"rows": [...]}` form).
@@ -296,6 +301,15 @@ mod tests {
         assert!(matches!(
             parse_movingai(zero, &LIMITS),
             Err(MapError::Invalid { row: None, .. })
+        ));
+    }
+
+    #[test]
+    fn absurd_header_sizes_are_too_large_not_malformed() {
+        let text = "type octile\nheight 99999999999999999999\nwidth 3\nmap\n";
+        assert!(matches!(
+            parse_movingai(text, &LIMITS),
+            Err(MapError::TooLarge { .. })
         ));
     }
 

@@ -219,14 +219,20 @@ pub async fn create_plan(
 
 /// Whether the client asked for a picture.
 fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiError> {
-    if let Some(pair) = raw_query.unwrap_or("").split('&').find(|p| !p.is_empty()) {
-        return match pair.split_once('=') {
-            Some(("format", "svg")) => Ok(true),
-            Some(("format", "json")) => Ok(false),
-            _ => Err(ApiError::InvalidRequest(format!(
-                "unknown query parameter {pair:?}; only format=svg or format=json"
-            ))),
+    let mut format = None;
+    for pair in raw_query.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
+        format = match pair.split_once('=') {
+            Some(("format", "svg")) => Some(true),
+            Some(("format", "json")) => Some(false),
+            _ => {
+                return Err(ApiError::InvalidRequest(format!(
+                    "unknown query parameter {pair:?}; only format=svg or format=json"
+                )))
+            }
         };
+    }
+    if let Some(svg) = format {
+        return Ok(svg);
     }
     let accept = headers
         .get(header::ACCEPT)

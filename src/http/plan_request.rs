@@ -72,8 +72,9 @@ pub struct CreatePlanRequest {
     pub start: Point,
     /// Where the path ends.
     pub goal: Point,
-    /// `astar` (default; optimal with an admissible heuristic), `dijkstra`, or `improved_astar`
-    /// (Wang et al. 2024: every element of the paper on, as set by `preset`).
+    /// `astar` (default; optimal with an admissible heuristic), `dijkstra`, `jps` (Jump Point
+    /// Search: optimal, 8 neighbours without corner cutting, far fewer expansions on open maps),
+    /// or `improved_astar` (Wang et al. 2024: every element of the paper on, as set by `preset`).
     #[schema(example = "astar")]
     pub algorithm: Option<String>,
     /// Settings bundle for `improved_astar`: `paper` (its default: the paper's Section 4 as
@@ -286,6 +287,20 @@ impl CreatePlanRequest {
         }
         if let Some(name) = &self.smoothing {
             q.smoothing = lookup("smoothing", name, &SMOOTHINGS)?;
+        }
+        if algorithm == Algorithm::Jps {
+            let plain = Query {
+                algorithm: Algorithm::Jps,
+                smoothing: q.smoothing,
+                ..Query::new(start, goal)
+            };
+            if q != plain || self.heuristic.is_some() {
+                return Err(invalid(
+                    "jps plans on 8 neighbours without corner cutting with its own heuristic; \
+                     of the options it takes only smoothing"
+                        .into(),
+                ));
+            }
         }
         Ok(q)
     }

@@ -8,6 +8,7 @@ mod astar;
 mod cost;
 mod general;
 mod heuristic;
+mod jps;
 mod moves;
 mod moves16;
 mod open_list;
@@ -45,14 +46,18 @@ pub enum Algorithm {
     /// Wang et al.'s improved A* (Symmetry 2024): A* with the paper's elements switched on by
     /// a [`Preset`]; not optimal.
     ImprovedAStar,
+    /// Jump Point Search: optimal like A*, on 8 neighbours without corner cutting, expanding
+    /// only the cells where a shortest path may turn.
+    Jps,
 }
 
 impl Algorithm {
     /// Every algorithm with its wire name.
-    pub const ALL: [(Algorithm, &'static str); 3] = [
+    pub const ALL: [(Algorithm, &'static str); 4] = [
         (Algorithm::AStar, "astar"),
         (Algorithm::Dijkstra, "dijkstra"),
         (Algorithm::ImprovedAStar, "improved_astar"),
+        (Algorithm::Jps, "jps"),
     ];
 
     /// The wire name (`"astar"`, `"dijkstra"`).
@@ -124,6 +129,7 @@ impl Query {
     pub fn effective_heuristic(&self) -> Heuristic {
         match self.algorithm {
             Algorithm::Dijkstra => Heuristic::Zero,
+            Algorithm::Jps => Heuristic::Octile,
             Algorithm::AStar | Algorithm::ImprovedAStar => self
                 .heuristic
                 .unwrap_or(Heuristic::default_for(self.neighborhood)),
@@ -249,6 +255,31 @@ pub fn plan(
             meeting: query.bidirectional.map(|_| query.start),
             expanded_per_direction: query.bidirectional.map(|_| [0, 0]),
             ..Found::default()
+        }
+    } else if query.algorithm == Algorithm::Jps {
+        let moves = MoveTable::new(grid, Neighborhood::Eight);
+        let mut counts = Counts::default();
+        let outcome = jps::jps(
+            grid,
+            &moves,
+            query.start,
+            query.goal,
+            scratch,
+            stop,
+            &mut counts,
+        );
+        let stats = SearchStats {
+            counts,
+            search_time: started.elapsed(),
+        };
+        match outcome {
+            astar::Outcome::Found(path) => Found {
+                path,
+                stats,
+                ..Found::default()
+            },
+            astar::Outcome::Exhausted => return Err(PlanError::NoPath(stats)),
+            astar::Outcome::Stopped(reason) => return Err(stopped(reason, stats)),
         }
     } else if general::needed(query) {
         let result = general::search(grid, query, &mut scratch.general, stop);

@@ -1,0 +1,328 @@
+//! Jump Point Search (Harabor & Grastien, AAAI 2011) for 8-neighbour uniform-cost grids where
+//! diagonal steps never cut corners.
+//!
+//! JPS expands only "jump points" — cells where an optimal path may have to turn — and skips the
+//! straight and diagonal runs between them, which on open maps removes most of A*'s work while
+//! staying optimal.
+//!
+//! # Rules without corner cutting
+//! Forbidding corner cuts (a diagonal needs both orthogonal cells free) changes the original
+//! rules, which assumed corners could be cut:
+//! - **Diagonal moves have no forced neighbours.** An obstacle beside a diagonal run cannot make
+//!   a cell reachable only through the run's cell, because the run itself may not pass it.
+//!   A node reached diagonally (say NE) continues N, E and NE.
+//! - **Straight moves are forced at the end of a wall.** Moving E into cell c, the cell N of c is
+//!   forced when it is free but the cell NW of c (behind it) is blocked: coming from the west, N
+//!   of c cannot be reached diagonally (that would cut the blocked NW corner), so the optimal way
+//!   there turns at c. The node then continues E, N and NE (likewise S and SE below).
+//! - **A diagonal run stops at a cell from which a straight run finds a jump point**, as usual.
+//!
+//! # Speed
+//! Horizontal runs are scanned 64 cells at a time on the bitset (the block-based jumping of
+//! "Improving Jump Point Search", Harabor & Grastien, ICAPS 2014): one word each of the row and
+//! of the rows above and below gives every forced cell and the first obstacle at once. Vertical
+//! runs step cell by cell with one 3 × 3 neighbourhood read per step.
+//!
+//! Costs are exact ([`Cost`]) and the open list is the radix heap of the A*, so JPS returns the
+//! same optimal cost as A*. The path is expanded back to the full cell sequence.
+
+use super::astar::{Counts, Outcome};
+use super::cost::Cost;
+use super::moves::{Direction, MoveTable};
+use super::open_list::Entry;
+use super::scratch::Scratch;
+use super::stop::Stop;
+use super::Heuristic;
+use crate::grid::{Cell, Grid};
+
+const N: u8 = 1 << Direction::N as u8;
+const E: u8 = 1 << Direction::E as u8;
+const S: u8 = 1 << Direction::S as u8;
+const W: u8 = 1 << Direction::W as u8;
+const NE: u8 = 1 << Direction::NE as u8;
+const SE: u8 = 1 << Direction::SE as u8;
+const SW: u8 = 1 << Direction::SW as u8;
+const NW: u8 = 1 << Direction::NW as u8;
+
+/// The directions a node continues in, given the direction it was reached by and which of its
+/// neighbours are free (`free`, in [`Grid::neighbour_mask`] order). Legality (the corner rule)
+/// is applied by the caller.
+fn successors(reached_by: Direction, free: u8) -> u8 {
+    let has = |bit: u8| free & bit != 0;
+    match reached_by {
+        Direction::E => {
+            E | if has(N) && !has(NW) { N | NE } else { 0 }
+                | if has(S) && !has(SW) { S | SE } else { 0 }
+        }
+        Direction::W => {
+            W | if has(N) && !has(NE) { N | NW } else { 0 }
+                | if has(S) && !has(SE) { S | SW } else { 0 }
+        }
+        Direction::S => {
+            S | if has(W) && !has(NW) { W | SW } else { 0 }
+                | if has(E) && !has(NE) { E | SE } else { 0 }
+        }
+        Direction::N => {
+            N | if has(W) && !has(SW) { W | NW } else { 0 }
+                | if has(E) && !has(SE) { E | NE } else { 0 }
+        }
+        Direction::NE => N | E | NE,
+        Direction::SE => S | E | SE,
+        Direction::SW => S | W | SW,
+        Direction::NW => N | W | NW,
+    }
+}
+
+/// The grid seen by the jump functions.
+struct Jumper<'a> {
+    grid: &'a Grid,
+    moves: &'a MoveTable,
+    stride: usize,
+    goal: usize,
+}
+
+impl Jumper<'_> {
+    /// First jump point strictly east of `from` on its row, if any.
+    fn east(&self, from: usize) -> Option<usize> {
+        let (g, s) = (self.grid, self.stride);
+        let mut p = from + 1;
+        loop {
+            let row = g.bits_from(p);
+            // Forced: free above (below) the cell while the cell behind that is blocked.
+            let forced = (g.bits_from(p - s) & !g.bits_from(p - s - 1))
+                | (g.bits_from(p + s) & !g.bits_from(p + s - 1));
+            let goal = if self.goal >= p && self.goal - p < 64 {
+                1u64 << (self.goal - p)
+            } else {
+                0
+            };
+            let stop = (forced & row) | goal;
+            let (first_stop, first_wall) = (stop.trailing_zeros(), (!row).trailing_zeros());
+            if first_stop < first_wall {
+                return Some(p + first_stop as usize);
+            }
+            if first_wall < 64 {
+                return None;
+            }
+            p += 64;
+        }
+    }
+
+    /// First jump point strictly west of `from` on its row, if any.
+    fn west(&self, from: usize) -> Option<usize> {
+        let (g, s) = (self.grid, self.stride);
+        let mut p = from - 1;
+        loop {
+            let row = g.bits_before(p);
+            let forced = (g.bits_before(p - s) & !g.bits_before(p - s + 1))
+                | (g.bits_before(p + s) & !g.bits_before(p + s + 1));
+            let goal = if self.goal <= p && p - self.goal < 64 {
+                1u64 << (p - self.goal)
+            } else {
+                0
+            };
+            let stop = (forced & row) | goal;
+            let (first_stop, first_wall) = (stop.trailing_zeros(), (!row).trailing_zeros());
+            if first_stop < first_wall {
+                return Some(p - first_stop as usize);
+            }
+            if first_wall < 64 {
+                return None;
+            }
+            p -= 64;
+        }
+    }
+
+    /// First jump point strictly north (`down == false`) or south of `from`, if any.
+    fn vertical(&self, from: usize, down: bool) -> Option<usize> {
+        let (ahead, behind_left, behind_right) = if down { (S, NW, NE) } else { (N, SW, SE) };
+        let mut p = from;
+        loop {
+            let free = self.grid.neighbour_mask(p);
+            if free & ahead == 0 {
+                return None;
+            }
+            p = if down {
+                p + self.stride
+            } else {
+                p - self.stride
+            };
+            if p == self.goal {
+                return Some(p);
+            }
+            let free = self.grid.neighbour_mask(p);
+            if (free & W != 0 && free & behind_left == 0)
+                || (free & E != 0 && free & behind_right == 0)
+            {
+                return Some(p);
+            }
+        }
+    }
+
+    fn straight(&self, from: usize, d: Direction) -> Option<usize> {
+        match d {
+            Direction::E => self.east(from),
+            Direction::W => self.west(from),
+            Direction::N => self.vertical(from, false),
+            Direction::S => self.vertical(from, true),
+            _ => unreachable!("straight() takes a straight direction"),
+        }
+    }
+
+    /// First jump point along the diagonal `d` from `from`, if any: the goal, or a cell from
+    /// which one of the two straight components finds a jump point.
+    fn diagonal(&self, from: usize, d: Direction) -> Option<usize> {
+        let (horizontal, vertical) = match d {
+            Direction::NE => (Direction::E, Direction::N),
+            Direction::SE => (Direction::E, Direction::S),
+            Direction::SW => (Direction::W, Direction::S),
+            Direction::NW => (Direction::W, Direction::N),
+            _ => unreachable!("diagonal() takes a diagonal direction"),
+        };
+        let bit = 1u8 << d as u8;
+        let offset = self.moves.offsets[d as usize];
+        let mut p = from;
+        loop {
+            if self.moves.legal[self.grid.neighbour_mask(p) as usize] & bit == 0 {
+                return None;
+            }
+            p = (p as isize + offset) as usize;
+            if p == self.goal
+                || self.straight(p, horizontal).is_some()
+                || self.straight(p, vertical).is_some()
+            {
+                return Some(p);
+            }
+        }
+    }
+}
+
+/// Steps from `from` to `to` along direction `d` (they lie on one line): the column
+/// difference for horizontal moves, the row difference for all others.
+fn steps_between(from: usize, to: usize, d: Direction, stride: usize) -> u32 {
+    match d {
+        Direction::E | Direction::W => from.abs_diff(to) as u32,
+        _ => (from / stride).abs_diff(to / stride) as u32,
+    }
+}
+
+/// Runs JPS from `start` to `goal` (free on-map cells) with the octile heuristic.
+pub(crate) fn jps(
+    grid: &Grid,
+    moves: &MoveTable,
+    start: Cell,
+    goal: Cell,
+    scratch: &mut Scratch,
+    stop: &Stop,
+    counts: &mut Counts,
+) -> Outcome {
+    scratch.begin(grid.padded_len());
+    let stride = grid.stride();
+    let start_index = grid.padded_index(start);
+    let goal_index = grid.padded_index(goal);
+    let jumper = Jumper {
+        grid,
+        moves,
+        stride,
+        goal: goal_index,
+    };
+    let (goal_x, goal_y) = (goal_index % stride, goal_index / stride);
+    let f_at = |g: Cost, p: usize| {
+        Heuristic::Octile.f(
+            g,
+            (p % stride).abs_diff(goal_x) as u32,
+            (p / stride).abs_diff(goal_y) as u32,
+        )
+    };
+
+    scratch.reach(start_index, Cost::ZERO, 0);
+    scratch
+        .open
+        .push(f_at(Cost::ZERO, start_index), start_index as u32);
+    counts.generated += 1;
+
+    while let Some(Entry { cell, .. }) = scratch.open.pop() {
+        let cell = cell as usize;
+        if scratch.is_closed(cell) {
+            continue; // a stale duplicate
+        }
+        if cell == goal_index {
+            return Outcome::Found(reconstruct(grid, moves, scratch, start_index, goal_index));
+        }
+        scratch.close(cell);
+        counts.expanded += 1;
+        if counts.expanded % Stop::CHECK_EVERY == 1 {
+            if let Some(reason) = stop.check() {
+                return Outcome::Stopped(reason);
+            }
+        }
+        let g = scratch.cost(cell);
+        let free = grid.neighbour_mask(cell);
+        let mut dirs = moves.legal[free as usize];
+        if cell != start_index {
+            dirs &= successors(Direction::ALL[scratch.direction(cell) as usize], free);
+        }
+        while dirs != 0 {
+            let d = Direction::ALL[dirs.trailing_zeros() as usize];
+            dirs &= dirs - 1;
+            let found = if d.is_diagonal() {
+                jumper.diagonal(cell, d)
+            } else {
+                jumper.straight(cell, d)
+            };
+            let Some(next) = found else { continue };
+            let k = steps_between(cell, next, d, stride);
+            let next_g = g + if d.is_diagonal() {
+                Cost::new(0, k)
+            } else {
+                Cost::new(k, 0)
+            };
+            if scratch.is_seen(next)
+                && (scratch.is_closed(next) || next_g.value() >= scratch.cost(next).value())
+            {
+                continue;
+            }
+            scratch.reach(next, next_g, d as u32);
+            scratch.open.push(f_at(next_g, next), next as u32);
+            counts.generated += 1;
+        }
+    }
+    Outcome::Exhausted
+}
+
+/// The full cell path: each jump point's segment is walked back cell by cell along the direction
+/// that reached it, until a reached cell whose cost plus the walked distance equals the jump
+/// point's cost — its parent, or a cell that is just as good a parent. Costs are exact, so that
+/// test never errs.
+fn reconstruct(
+    grid: &Grid,
+    moves: &MoveTable,
+    scratch: &Scratch,
+    start: usize,
+    goal: usize,
+) -> Vec<Cell> {
+    let mut path = vec![grid.cell_at(goal)];
+    let mut jump_point = goal;
+    while jump_point != start {
+        let d = Direction::ALL[scratch.direction(jump_point) as usize];
+        let step = if d.is_diagonal() {
+            Cost::DIAGONAL
+        } else {
+            Cost::STRAIGHT
+        };
+        let target = scratch.cost(jump_point);
+        let mut walked = Cost::ZERO;
+        let mut p = jump_point;
+        loop {
+            p = (p as isize - moves.offsets[d as usize]) as usize;
+            walked = walked + step;
+            path.push(grid.cell_at(p));
+            if scratch.is_seen(p) && scratch.cost(p) + walked == target {
+                break;
+            }
+        }
+        jump_point = p;
+    }
+    path.reverse();
+    path
+}
