@@ -19,7 +19,7 @@
 //! * what stands for one cell — obstacles and the expanded-cell dots and triangles — is sized
 //!   in cells and scales with the map;
 //! * everything else — line widths, the raw path's vertex dots, the start and goal discs (at
-//!   least 10 px across, or one cell if that is larger), text and legend — is given in pixels
+//!   least 12 px across, or one cell if that is larger), text and legend — is given in pixels
 //!   and converted, so it looks the same on a 20 × 20 and an 8192 × 8192 map.
 
 use crate::grid::{Cell, Grid};
@@ -59,8 +59,7 @@ const GLYPH_EM: f64 = 0.6;
 const ENDPOINT_PX: f64 = 12.0;
 /// Samples of the smoothed curve within this many cells of the chord between their kept
 /// neighbours are left out: half the precision coordinates are written with, so the drawn
-/// curve is the same to within rounding and, in particular, still clear of every obstacle
-/// the samples clear.
+/// curve is the sampled one to within rounding and clears the obstacles just as well.
 const SIMPLIFY_TOLERANCE: f64 = 0.0005;
 /// The longest stretch of samples [`simplify`] replaces by one chord.
 const MAX_SPAN: usize = 256;
@@ -105,22 +104,27 @@ pub struct Picture<'a> {
     pub title: Option<&'a str>,
 }
 
-/// The picture as a standalone SVG document.
+/// The picture as a standalone SVG document (see the module documentation for the colours
+/// and sizes).
 ///
 /// Maps get 10-pixel cells; narrow ones are scaled up (whole pixels, at most 40) to make the
 /// picture at least 400 pixels wide, and large ones scaled down to keep the map within 1600
 /// pixels. A map narrower than 400 pixels even so sits at the left of a wider picture, framed.
-/// The white background covers the whole picture, title and legend included. Grid lines are
-/// drawn under the obstacles when cells are at least 6 pixels wide. Blocked cells are merged
-/// horizontal runs in one `<path>`; when a map has more cells than the picture has pixels, each
-/// k × k block of cells becomes one drawn cell (blocked if most of it is).
+/// Above the map are the title (shrunk, then squeezed, if it would not fit) and a legend of
+/// the items shown, wrapped to as many rows as the width needs; the white background covers
+/// the whole picture, band included. Grid lines are drawn under the obstacles when cells are
+/// at least 6 pixels wide. Blocked cells are merged horizontal runs in one `<path>`; when a
+/// map has more cells than the picture has pixels, each k × k block of cells becomes one
+/// drawn cell (blocked if most of it is).
 ///
-/// Expanded cells get one dot or triangle each when cells are at least 5 pixels wide and there
-/// are at most 20 000 of them; otherwise each side is shaded as merged runs per row (per block
-/// row on the largest maps), which keeps the file small: on a 512 × 512 map it is a few hundred
-/// kilobytes at most, mostly obstacles. The smoothed curve is drawn without the samples that
-/// lie on a straight line between their neighbours (to within 0.2 px). Time O(W·H) plus the
-/// number of path points, curve samples and markers.
+/// Expanded cells get one dot or triangle each (an SVG marker on the vertices of one
+/// invisible polyline per side, a few bytes per cell) when cells are at least 5 pixels wide
+/// and there are at most 20 000 of them; otherwise each side is shaded as translucent merged
+/// runs per row (per block row on the largest maps), and the path and curve get a white halo.
+/// That keeps the file small: on a 512 × 512 city map with 60 000 expanded cells it is about
+/// 140 kB, mostly obstacles. The smoothed curve is drawn without the samples that lie on a
+/// straight line between their neighbours (to within the 0.001-cell precision of the
+/// coordinates). Time O(W·H) plus the number of path points, curve samples and markers.
 pub fn svg(picture: &Picture) -> String {
     let grid = picture.grid;
     let (w, h) = (grid.width(), grid.height());
@@ -253,7 +257,8 @@ impl Scale {
 /// What is drawn how, decided once from the scale and the picture.
 struct Style {
     px: f64,
-    /// Distinct forward- and backward-expanded cells on the map, in input order.
+    /// Forward- and backward-expanded cells on the map, in input order; without repeats
+    /// unless the map is big.
     forward: Vec<Cell>,
     backward: Vec<Cell>,
     /// One marker per expanded cell (else shaded runs).
@@ -273,17 +278,28 @@ impl Style {
     fn new(picture: &Picture, scale: &Scale) -> Self {
         let grid = picture.grid;
         let px = scale.px;
-        let mut seen = vec![false; grid.width() as usize * grid.height() as usize];
+        let big = scale.cell_px < MARKERS_FROM_PX;
+        // Repeats matter only to markers, which big maps (and their big bitmaps) never get:
+        // shaded runs mark each block once anyway.
+        let mut seen = vec![
+            false;
+            if big {
+                0
+            } else {
+                grid.width() as usize * grid.height() as usize
+            }
+        ];
         let mut distinct = |cells: &[Cell]| -> Vec<Cell> {
             seen.fill(false);
             cells
                 .iter()
                 .copied()
                 .filter(|&c| {
-                    grid.contains(c) && {
-                        let i = c.y as usize * grid.width() as usize + c.x as usize;
-                        !std::mem::replace(&mut seen[i], true)
-                    }
+                    grid.contains(c)
+                        && (big || {
+                            let i = c.y as usize * grid.width() as usize + c.x as usize;
+                            !std::mem::replace(&mut seen[i], true)
+                        })
                 })
                 .collect()
         };
@@ -291,7 +307,6 @@ impl Style {
         let backward = distinct(picture.expanded_backward);
         let markers =
             scale.cell_px >= MARKERS_FROM_PX && forward.len() + backward.len() <= MAX_MARKERS;
-        let big = scale.cell_px < MARKERS_FROM_PX;
         let path_px = if big { 3.0 } else { 2.0 };
         Style {
             px,
@@ -307,17 +322,12 @@ impl Style {
         }
     }
 
-    /// Paint of the forward markers: round dots, as zero-length round-capped subpaths.
-    fn forward_marker(&self) -> String {
-        format!(
-            r#"fill="none" stroke="{FORWARD}" stroke-opacity="{MARKER_OPACITY}" stroke-linecap="round""#
-        )
+    /// Paint of one side's per-cell markers.
+    fn marker_paint(colour: &str) -> String {
+        format!(r#"fill="{colour}" fill-opacity="{MARKER_OPACITY}""#)
     }
 
-    fn backward_marker(&self) -> String {
-        format!(r#"fill="{BACKWARD}" fill-opacity="{MARKER_OPACITY}""#)
-    }
-
+    /// Paint of one side's shaded runs.
     fn run_paint(colour: &str) -> String {
         format!(r#"fill="{colour}" fill-opacity="{RUN_OPACITY}""#)
     }
@@ -568,37 +578,54 @@ fn draw_expanded_runs(out: &mut String, grid: &Grid, style: &Style, block: u32) 
     }
 }
 
-/// Light green dots on forward-expanded cells, light blue triangles on backward-expanded
-/// ones, one path each, sized in cells.
+/// Light green dots on forward-expanded cells and light blue triangles on backward-expanded
+/// ones, sized in cells. Each side is one invisible polyline through its cells' centres with
+/// the shape as a marker on every vertex: a few bytes per cell.
 fn draw_markers(out: &mut String, style: &Style) {
-    // Both paths are shifted half a cell, so each cell's centre is at its integer corner.
-    if !style.forward.is_empty() {
+    for (id, cells, shape) in [
+        ("forward", &style.forward, forward_shape(FORWARD)),
+        ("backward", &style.backward, backward_shape(BACKWARD)),
+    ] {
+        if cells.is_empty() {
+            continue;
+        }
+        // The marker's viewBox is the cell, centred on the vertex.
+        let _ = writeln!(
+            out,
+            r#"<defs><marker id="{id}-marker" viewBox="-1 -1 2 2" markerWidth="1" markerHeight="1" markerUnits="userSpaceOnUse">{shape}</marker></defs>"#
+        );
+        let url = format!("url(#{id}-marker)");
+        let end = if cells.len() > 1 {
+            format!(r#" marker-mid="{url}" marker-end="{url}""#)
+        } else {
+            String::new()
+        };
+        // Shifted half a cell, so each cell's centre is at its integer corner.
         let _ = write!(
             out,
-            r#"<path id="forward" {} stroke-width="0.6" transform="translate(.5 .5)" d=""#,
-            style.forward_marker()
+            r#"<polyline id="{id}" fill="none" stroke="none" marker-start="{url}"{end} transform="translate(.5 .5)" points=""#
         );
-        // A zero-length subpath with round caps is a dot as wide as the stroke.
-        for c in &style.forward {
-            let _ = write!(out, "M{} {}h0", c.x, c.y);
+        for (i, c) in cells.iter().enumerate() {
+            let sep = if i == 0 { "" } else { " " };
+            let _ = write!(out, "{sep}{},{}", c.x, c.y);
         }
         out.push_str("\"/>\n");
     }
-    if !style.backward.is_empty() {
-        let _ = write!(
-            out,
-            r#"<path id="backward" {} transform="translate(.5 .5)" d=""#,
-            style.backward_marker()
-        );
-        // An upward triangle around the centre, 0.4 cells from centre to corner.
-        let size = 0.4;
-        let (dx, dy) = (size * 0.866, size * 1.5);
-        let shape = format!("l{} {}h-{}z", num(dx), num(dy), num(2.0 * dx));
-        for c in &style.backward {
-            let _ = write!(out, "M{} {}{shape}", c.x, num(c.y as f64 - size));
-        }
-        out.push_str("\"/>\n");
-    }
+}
+
+/// A dot 0.6 units across around the origin, in `colour`: the forward marker, in a
+/// 2-unit box.
+fn forward_shape(colour: &str) -> String {
+    format!(r#"<circle r="0.6" {}/>"#, Style::marker_paint(colour))
+}
+
+/// An upward triangle, 0.8 units from centre to corner, in `colour`: the backward marker, in
+/// a 2-unit box.
+fn backward_shape(colour: &str) -> String {
+    format!(
+        r#"<path d="M0 -0.8L0.693 0.4H-0.693z" {}/>"#,
+        Style::marker_paint(colour)
+    )
 }
 
 /// The title in the top row of the band, shrunk (down to 8 px, then squeezed) to fit.
@@ -674,22 +701,20 @@ fn draw_legend(
                 num(ENDPOINT_PX / 2.0 * px),
                 endpoint_paint(if item == Item::Start { START } else { GOAL }, px),
             ),
-            Item::Forward if style.markers => format!(
-                r#"<path d="M{} {}h0" {} stroke-width="{}"/>"#,
-                x(cx),
-                y(cy),
-                style.forward_marker(),
-                num(9.0 * px)
-            ),
-            Item::Backward if style.markers => format!(
-                r#"<path d="M{} {}l{} {}h-{}z" {}/>"#,
-                x(cx),
-                y(cy - 6.0),
-                num(5.2 * px),
-                num(9.0 * px),
-                num(10.4 * px),
-                style.backward_marker()
-            ),
+            Item::Forward | Item::Backward if style.markers => {
+                let shape = if item == Item::Forward {
+                    forward_shape(FORWARD)
+                } else {
+                    backward_shape(BACKWARD)
+                };
+                // The map's marker shape, 14 px per unit box.
+                format!(
+                    r#"<g transform="translate({} {}) scale({})">{shape}</g>"#,
+                    x(cx),
+                    y(cy),
+                    num(7.0 * px)
+                )
+            }
             Item::Forward => square(Style::run_paint(FORWARD)),
             Item::Backward => square(Style::run_paint(BACKWARD)),
             Item::Path => {
@@ -859,7 +884,8 @@ mod tests {
     /// The legend's labels, in order.
     fn legend_labels(svg: &str) -> Vec<&str> {
         let at = svg.find(r#"<g id="legend""#).expect("no legend");
-        let legend = &svg[at..at + svg[at..].find("</g>").unwrap()];
+        // The legend is drawn last, and holds groups of its own.
+        let legend = &svg[at..svg.rfind("</g>").unwrap()];
         legend
             .split("<text ")
             .skip(1)
@@ -953,11 +979,18 @@ mod tests {
 
         // Markers: one per distinct cell, in their own light colours.
         let forward = element(&svg, "forward").unwrap();
-        assert_eq!(attr(forward, "d"), "M0 0h0M1 1h0", "repeats drawn once");
-        assert_eq!(attr(forward, "stroke"), FORWARD);
-        let backward = element(&svg, "backward").unwrap();
-        assert_eq!(attr(backward, "d").matches('z').count(), 2);
-        assert_eq!(attr(backward, "fill"), BACKWARD);
+        assert_eq!(attr(forward, "points"), "0,0 1,1", "repeats drawn once");
+        assert_eq!(attr(forward, "marker-mid"), "url(#forward-marker)");
+        assert_eq!(
+            attr(element(&svg, "backward").unwrap(), "points"),
+            "11,6 10,6"
+        );
+        let marker = |id: &str| {
+            let at = svg.find(&format!(r#"<marker id="{id}""#)).unwrap();
+            &svg[at..at + svg[at..].find("</marker>").unwrap()]
+        };
+        assert!(marker("forward-marker").contains(&format!(r#"<circle r="0.6" fill="{FORWARD}""#)));
+        assert!(marker("backward-marker").contains(&format!(r#"fill="{BACKWARD}""#)));
 
         // The raw path through every cell centre, drawn with vertex dots on top of the
         // smoothed curve; both distinct from the start, goal and marker colours.
@@ -1188,7 +1221,7 @@ mod tests {
         balanced_tags(&svg);
         assert!(svg.len() < 250_000, "{} bytes", svg.len());
         // Shaded runs, not one marker per cell.
-        assert!(!svg.contains("h0M"));
+        assert!(!svg.contains("<marker id=\"forward-marker\""));
         let forward = element(&svg, "forward").unwrap();
         assert_eq!(attr(forward, "fill"), FORWARD);
         assert!(attr(forward, "d").matches('M').count() < 2_000);

@@ -12,8 +12,8 @@
 //! - Dijkstra must match on a sample of the small maps.
 //!
 //! Run: `cargo test --release --test movingai`. Measured on the 2-core development machine:
-//! 20 s (37 s of CPU over the test runner's two threads) when otherwise idle, 40 s while another
-//! build was compiling.
+//! 20 s (37 s of CPU over the test runner's two threads) when otherwise idle, 40–60 s while
+//! other builds were competing for the two cores.
 //!
 //! The full run, every scenario of every file (38 170 rows), is ignored by default:
 //!
@@ -106,8 +106,9 @@ fn every(scenarios: &[Scenario], k: usize, first: usize) -> Vec<Scenario> {
     scenarios.iter().skip(first).step_by(k).cloned().collect()
 }
 
-/// The conformance sample: every 10th row, 3 817 of 38 170. Mazes and the 1024 street map
-/// dominate its time, as they do the full run's.
+/// The conformance sample: every 10th row, 3 817 of 38 170. Files list ten rows per bucket, so
+/// in bucket-ordered files this is one row of every bucket, from the shortest to the longest.
+/// Mazes and the 1024 street map dominate its time, as they do the full run's.
 const SAMPLE_EVERY: usize = 10;
 
 /// The path-checking sample: every 40th row, offset so that it is not a subset of the

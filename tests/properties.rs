@@ -304,20 +304,8 @@ fn query(start: Cell, goal: Cell, s: Setting) -> Query {
     q
 }
 
-/// Bidirectional search with the optimal stopping rule mishandles `start == goal`: the two
-/// sources coincide but a meeting is only detected on generated neighbours, so it returns a
-/// two-step detour of cost 2 — or `NoPath` when the cell has no free neighbour. The properties
-/// skip that one case so that they keep guarding everything else;
-/// [`bidirectional_start_equal_to_goal`] pins the bug and is ignored until the core is fixed.
-fn known_bidirectional_bug(s: Setting, start: Cell, goal: Cell) -> bool {
-    s.route == Route::Bidirectional && start == goal
-}
-
 /// The whole contract for one case and one setting.
 fn check_setting(case: &Case, grid: &Grid, s: Setting) -> Result<(), TestCaseError> {
-    if known_bidirectional_bug(s, case.start, case.goal) {
-        return Ok(());
-    }
     let q = query(case.start, case.goal, s);
     let result = plan(grid, &q, &mut Scratch::default(), &Stop::never());
     match (result, reference_cost(case, s.neighborhood)) {
@@ -369,9 +357,6 @@ proptest! {
     fn start_equal_to_goal_is_a_one_cell_path(case in case(0, true)) {
         let grid = case.grid();
         for s in settings() {
-            if known_bidirectional_bug(s, case.start, case.start) {
-                continue;
-            }
             let q = query(case.start, case.start, s);
             let p = plan(&grid, &q, &mut Scratch::default(), &Stop::never())
                 .map_err(|e| TestCaseError::fail(format!("{s:?}: {e:?}")))?;
@@ -621,9 +606,9 @@ fn huge_coordinates_are_out_of_bounds() {
     );
 }
 
-/// Known core bug (see [`known_bidirectional_bug`]); remove the `ignore` once it is fixed.
+/// Regression: bidirectional search with the optimal rule once returned a detour (or no path)
+/// when start == goal.
 #[test]
-#[ignore = "core bug: bidirectional search (optimal meeting) with start == goal"]
 fn bidirectional_start_equal_to_goal() {
     for rows in [vec!["."], vec![".."], vec!["...", "...", "..."]] {
         let grid =

@@ -153,6 +153,17 @@ fn measure(
     })
 }
 
+/// A file-name form of an experiment name: "Improved A* (all)" becomes "improved-astar-all".
+fn slug(name: &str) -> String {
+    let words = name.to_lowercase().replace('*', "star");
+    words
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .collect::<Vec<_>>()
+        .join("-")
+        .replace("a-star", "astar")
+}
+
 fn change(ours: f64, base: f64) -> String {
     if base == 0.0 {
         return "–".into();
@@ -171,6 +182,10 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
     }
     let mut scratch = Scratch::default();
     let mut report = String::new();
+    let _ = writeln!(
+        report,
+        "## The paper's experiments (Wang et al. 2024, Section 5) on gridplan's maps\n"
+    );
     let _ = writeln!(
         report,
         "Our times are median search microseconds over {repetitions} runs; the paper's are \
@@ -234,7 +249,11 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
                 report,
                 "| {} | {} | {:.1} | {} \\| {} | {:.2} \\| {pc} | {} \\| {} | {} \\| {pn} | {} \\| {} | {} \\| {pp} | {} \\| {pi} | {} |",
                 e.table,
-                e.name,
+                if m.plan.fallback_used {
+                    format!("{} (16-8 fell back to 16)", e.name)
+                } else {
+                    e.name.to_string()
+                },
                 ours.0,
                 change(ours.0, bt),
                 change(pt, tt),
@@ -252,14 +271,7 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
                     .map_or("–".into(), |c| format!("{:.2}", crate::path::polyline_length(c))),
             );
             if let Some(dir) = out {
-                let file = dir.join(format!(
-                    "{}-{}.svg",
-                    map.name,
-                    e.name
-                        .to_lowercase()
-                        .replace(|c: char| !c.is_ascii_alphanumeric(), "-")
-                        .trim_matches('-')
-                ));
+                let file = dir.join(format!("{}-{}.svg", map.name, slug(e.name)));
                 let title = format!("{} on {}", e.name, map.name);
                 let picture = svg(&Picture {
                     grid: &map.grid,
@@ -276,4 +288,16 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
         }
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::slug;
+
+    #[test]
+    fn slugs_are_clean_file_names() {
+        assert_eq!(slug("Improved A* (all)"), "improved-astar-all");
+        assert_eq!(slug("Neighbourhood (16-8)"), "neighbourhood-16-8");
+        assert_eq!(slug("Traditional A*"), "traditional-astar");
+    }
 }

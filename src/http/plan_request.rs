@@ -78,8 +78,9 @@ pub struct CreatePlanRequest {
     #[schema(example = "astar")]
     pub algorithm: Option<String>,
     /// Settings bundle for `improved_astar`: `paper` (its default: the paper's Section 4 as
-    /// described) or `balanced` (faster than optimal A* on large maps, paths within a few percent
-    /// of optimal). Explicit options override the preset.
+    /// described) or `balanced` (neighbour pruning that keeps optimality — Jump Point Search —
+    /// plus the paper's co-linear removal and Bezier smoothing; the response's `algorithm` is
+    /// then `jps`). Explicit options override the preset.
     #[schema(example = "paper")]
     pub preset: Option<String>,
     /// `4`, `8` (default), `16` (8 unit moves plus 8 knight moves of cost √5; a knight move needs
@@ -288,7 +289,7 @@ impl CreatePlanRequest {
         if let Some(name) = &self.smoothing {
             q.smoothing = lookup("smoothing", name, &SMOOTHINGS)?;
         }
-        if algorithm == Algorithm::Jps {
+        if q.algorithm == Algorithm::Jps {
             let plain = Query {
                 algorithm: Algorithm::Jps,
                 smoothing: q.smoothing,
@@ -296,8 +297,8 @@ impl CreatePlanRequest {
             };
             if q != plain || self.heuristic.is_some() {
                 return Err(invalid(
-                    "jps plans on 8 neighbours without corner cutting with its own heuristic; \
-                     of the options it takes only smoothing"
+                    "jps (also behind the balanced preset) plans on 8 neighbours without corner \
+                     cutting with its own heuristic; of the options it takes only smoothing"
                         .into(),
                 ));
             }

@@ -238,7 +238,8 @@ pub enum PlanError {
 /// let query = Query::new(Cell::new(0, 1), Cell::new(3, 1));
 /// let plan = plan(&grid, &query, &mut Scratch::default(), &Stop::never()).unwrap();
 /// assert_eq!(plan.path.first(), Some(&Cell::new(0, 1)));
-/// assert!((plan.cost - (2.0 + 2.0 * std::f64::consts::SQRT_2)).abs() < 1e-9);
+/// // Around the wall: diagonals past its ends would cut a corner, so five straight steps.
+/// assert!((plan.cost - 5.0).abs() < 1e-9);
 /// ```
 pub fn plan(
     grid: &Grid,

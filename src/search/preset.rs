@@ -26,7 +26,10 @@ pub enum Preset {
     /// penalty, bidirectional search stopping at the first meeting, and Bezier smoothing.
     #[default]
     Paper,
-    /// Faster than optimal A* with paths close to optimal: see the README's trade-off chart.
+    /// Our answer to the paper's trade-off: prune neighbours without giving up optimality —
+    /// Jump Point Search instead of the 16-8 rule — then the paper's co-linear removal and
+    /// Bezier smoothing. Optimal path length, far fewer expansions than A* on street, room and
+    /// maze maps; see the README's trade-off chart for the settings tried.
     Balanced,
 }
 
@@ -54,14 +57,9 @@ impl Preset {
                 ..base
             },
             Preset::Balanced => Query {
-                neighborhood: Neighborhood::Eight,
-                corner_rule: CornerRule::NoCut,
-                heuristic: Some(Heuristic::Octile),
-                weight: Weight::Fixed(1.05),
-                turn_penalty: None,
-                bidirectional: None,
+                algorithm: Algorithm::Jps,
                 smoothing: super::Smoothing::Bezier,
-                ..base
+                ..Query::new(start, goal)
             },
         }
     }

@@ -22,17 +22,19 @@
 //! so that machine noise hits both alike) prints a table of medians per scenario set and the
 //! ratio pathfinding / ours, per map and over the three maps together.
 //!
-//! Run: `cargo bench --bench compare`. Quick mode (20 scenarios per map, short warm-up and
-//! measurement, 5 repetitions): `GRIDPLAN_BENCH_QUICK=1 cargo bench --bench compare`.
+//! Run: `cargo bench --bench compare` (5–6 minutes on the 2-core development machine, most of
+//! it in `pathfinding` on the maze). Quick mode (20 scenarios per map, short warm-up and
+//! measurement, 5 repetitions; about 35 s): `GRIDPLAN_BENCH_QUICK=1 cargo bench --bench compare`.
 //! Under `cargo test --benches` criterion runs each benchmark once, on the quick scenario sets,
 //! and the table is skipped.
 
-use criterion::{black_box, Criterion, SamplingMode};
+use criterion::{Criterion, SamplingMode};
 use gridplan::grid::{parse_movingai, Cell, Grid, MapLimits};
 use gridplan::scen::{matches_optimal, parse_scen, Scenario};
 use gridplan::search::{plan, Query, Scratch, Stop};
 use ordered_float::OrderedFloat;
 use std::f64::consts::SQRT_2;
+use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 /// Where the benchmark files live, next to the project rather than inside it.
