@@ -104,6 +104,32 @@ pub struct Picture<'a> {
     pub title: Option<&'a str>,
 }
 
+/// The picture of one plan, titled with its algorithm, cost and work — what `POST /plan?format=svg`
+/// and `gridplan plan --svg` both draw.
+pub fn plan_svg(grid: &Grid, query: &crate::search::Query, plan: &crate::search::Plan) -> String {
+    let title = format!(
+        "{}: cost {:.2}, {} expanded{}",
+        query.algorithm.name(),
+        plan.cost,
+        plan.stats.counts.expanded,
+        if plan.fallback_used {
+            " (16-8 fell back to 16)"
+        } else {
+            ""
+        }
+    );
+    svg(&Picture {
+        grid,
+        start: query.start,
+        goal: query.goal,
+        path: &plan.path,
+        smoothed: plan.smoothed.as_deref(),
+        expanded_forward: &plan.expanded_cells[0],
+        expanded_backward: &plan.expanded_cells[1],
+        title: Some(&title),
+    })
+}
+
 /// The picture as a standalone SVG document (see the module documentation for the colours
 /// and sizes).
 ///

@@ -2,7 +2,7 @@
 //! as the same JSON and optionally drawn as SVG.
 
 use crate::config::PlanArgs;
-use crate::draw::{svg, Picture};
+use crate::draw::plan_svg;
 use crate::grid::{inflate, parse_movingai, MapLimits};
 use crate::http::plan::PlanResponse;
 use crate::http::plan_request::CreatePlanRequest;
@@ -72,17 +72,8 @@ pub fn run_plan(args: &PlanArgs) -> Result<(), String> {
     let found =
         plan(&grid, &query, &mut Scratch::default(), &Stop::never()).map_err(|e| e.to_string())?;
     if let Some(path) = &args.svg {
-        let image = svg(&Picture {
-            grid: &grid,
-            start: query.start,
-            goal: query.goal,
-            path: &found.path,
-            smoothed: found.smoothed.as_deref(),
-            expanded_forward: &found.expanded_cells[0],
-            expanded_backward: &found.expanded_cells[1],
-            title: Some(query.algorithm.name()),
-        });
-        std::fs::write(path, image).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(path, plan_svg(&grid, &query, &found))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     let response = PlanResponse::new(&query, found, received);
     println!(

@@ -4,7 +4,7 @@ use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
 pub use super::plan_request::{CreatePlanRequest, Point};
 use super::AppState;
-use crate::draw::{svg, Picture};
+use crate::draw::plan_svg;
 use crate::grid::{inflate, Grid};
 use crate::search::{Plan, PlanError, Query, SearchStats};
 use axum::body::Bytes;
@@ -242,22 +242,7 @@ fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiEr
 }
 
 fn picture_response(grid: &Grid, query: &Query, plan: &Plan) -> Response {
-    let title = format!(
-        "{}: cost {:.2}, {} expanded",
-        query.algorithm.name(),
-        plan.cost,
-        plan.stats.counts.expanded
-    );
-    let image = svg(&Picture {
-        grid,
-        start: query.start,
-        goal: query.goal,
-        path: &plan.path,
-        smoothed: plan.smoothed.as_deref(),
-        expanded_forward: &plan.expanded_cells[0],
-        expanded_backward: &plan.expanded_cells[1],
-        title: Some(&title),
-    });
+    let image = plan_svg(grid, query, plan);
     ([(header::CONTENT_TYPE, "image/svg+xml")], image).into_response()
 }
 

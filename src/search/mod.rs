@@ -269,19 +269,7 @@ pub fn plan(
             stop,
             &mut counts,
         );
-        let stats = SearchStats {
-            counts,
-            search_time: started.elapsed(),
-        };
-        match outcome {
-            astar::Outcome::Found(path) => Found {
-                path,
-                stats,
-                ..Found::default()
-            },
-            astar::Outcome::Exhausted => return Err(PlanError::NoPath(stats)),
-            astar::Outcome::Stopped(reason) => return Err(stopped(reason, stats)),
-        }
+        fast_result(outcome, counts, started)?
     } else if general::needed(query) {
         let result = general::search(grid, query, &mut scratch.general, stop);
         let counts = Counts {
@@ -324,21 +312,30 @@ pub fn plan(
             stop,
             &mut counts,
         );
-        let stats = SearchStats {
-            counts,
-            search_time: started.elapsed(),
-        };
-        match outcome {
-            astar::Outcome::Found(path) => Found {
-                path,
-                stats,
-                ..Found::default()
-            },
-            astar::Outcome::Exhausted => return Err(PlanError::NoPath(stats)),
-            astar::Outcome::Stopped(reason) => return Err(stopped(reason, stats)),
-        }
+        fast_result(outcome, counts, started)?
     };
     Ok(found.into_plan(grid, query))
+}
+
+/// The result of the fast planners (A*, JPS), which share their outcome type.
+fn fast_result(
+    outcome: astar::Outcome,
+    counts: Counts,
+    started: Instant,
+) -> Result<Found, PlanError> {
+    let stats = SearchStats {
+        counts,
+        search_time: started.elapsed(),
+    };
+    match outcome {
+        astar::Outcome::Found(path) => Ok(Found {
+            path,
+            stats,
+            ..Found::default()
+        }),
+        astar::Outcome::Exhausted => Err(PlanError::NoPath(stats)),
+        astar::Outcome::Stopped(reason) => Err(stopped(reason, stats)),
+    }
 }
 
 fn stopped(reason: StopReason, stats: SearchStats) -> PlanError {
