@@ -36,7 +36,8 @@ impl Cell {
 
 /// An occupancy grid: each cell is free or blocked.
 ///
-/// Storage is one bit per cell (plus a blocked border), so an 8192 × 8192 map takes about 8 MiB.
+/// Storage is one bit per cell (plus a blocked border) in rows, and again in columns for
+/// vertical scans, so an 8192 × 8192 map takes about 16 MiB.
 #[derive(Clone, PartialEq, Eq)]
 pub struct Grid {
     width: u32,
@@ -46,6 +47,9 @@ pub struct Grid {
     /// One bit per padded cell, set when the cell is free; one spare word at the end so that
     /// reading three consecutive bits never runs past the vector.
     bits: Vec<u64>,
+    /// The same cells column by column (transposed index `(x + 1) * (height + 2) + y + 1`), so
+    /// that Jump Point Search scans vertical runs 64 cells at a time too. Another bit per cell.
+    columns: Vec<u64>,
     free_cells: u64,
 }
 
@@ -74,6 +78,7 @@ impl Grid {
             height,
             stride,
             bits: vec![0; padded / 64 + 2],
+            columns: vec![0; padded / 64 + 2],
             free_cells: 0,
         }
     }
@@ -133,11 +138,15 @@ impl Grid {
         let p = self.padded_index(Cell::new(x, y));
         let (word, bit) = (p / 64, p % 64);
         let was_free = self.bits[word] >> bit & 1 == 1;
+        let t = self.transposed_index(p);
+        let (t_word, t_bit) = (t / 64, t % 64);
         if free && !was_free {
             self.bits[word] |= 1 << bit;
+            self.columns[t_word] |= 1 << t_bit;
             self.free_cells += 1;
         } else if !free && was_free {
             self.bits[word] &= !(1 << bit);
+            self.columns[t_word] &= !(1 << t_bit);
             self.free_cells -= 1;
         }
     }
@@ -185,27 +194,52 @@ impl Grid {
         bits as u32 & 0b111
     }
 
+    /// Length of a padded column (`height + 2`): the transposed-index distance between
+    /// horizontally adjacent cells.
+    #[inline]
+    pub fn column_stride(&self) -> usize {
+        self.height as usize + 2
+    }
+
+    /// The transposed (column-major) index of a padded index.
+    #[inline]
+    pub fn transposed_index(&self, padded: usize) -> usize {
+        (padded % self.stride) * self.column_stride() + padded / self.stride
+    }
+
+    /// The padded index of a transposed index.
+    #[inline]
+    pub fn untransposed_index(&self, transposed: usize) -> usize {
+        let h = self.column_stride();
+        (transposed % h) * self.stride + transposed / h
+    }
+
+    /// Like [`bits_from`](Self::bits_from) down a column: bit `i` is the cell at transposed
+    /// index `transposed + i`.
+    #[inline]
+    pub fn column_bits_from(&self, transposed: usize) -> u64 {
+        window_from(&self.columns, transposed)
+    }
+
+    /// Like [`bits_before`](Self::bits_before) up a column.
+    #[inline]
+    pub fn column_bits_before(&self, transposed: usize) -> u64 {
+        window_before(&self.columns, transposed)
+    }
+
     /// Sixty-four consecutive padded cells: bit `i` is cell `padded + i` (1 = free). Cells past
     /// the end of storage read as blocked. This is what lets Jump Point Search scan a row 64
     /// cells at a time.
     #[inline]
     pub fn bits_from(&self, padded: usize) -> u64 {
-        let (word, shift) = (padded / 64, padded % 64);
-        let lo = self.bits.get(word).copied().unwrap_or(0);
-        let hi = self.bits.get(word + 1).copied().unwrap_or(0);
-        lo >> shift | (hi << 1) << (63 - shift)
+        window_from(&self.bits, padded)
     }
 
     /// Sixty-four padded cells counting down: bit `i` is cell `padded − i` (1 = free); cells
     /// before the start of storage read as blocked.
     #[inline]
     pub fn bits_before(&self, padded: usize) -> u64 {
-        let window = if padded >= 63 {
-            self.bits_from(padded - 63)
-        } else {
-            self.bits_from(0) << (63 - padded)
-        };
-        window.reverse_bits()
+        window_before(&self.bits, padded)
     }
 
     /// Which of the eight neighbours of an on-map padded cell are free, one bit per
@@ -231,7 +265,7 @@ impl Grid {
 
     /// Bytes of memory this grid holds, for the map store's budget.
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Self>() + self.bits.len() * 8
+        std::mem::size_of::<Self>() + (self.bits.len() + self.columns.len()) * 8
     }
 
     /// A content-derived identifier: the same grid gives the same id on every replica and
@@ -271,6 +305,27 @@ impl Grid {
     }
 }
 
+/// Bits `at .. at + 64` of a bitset; bits past the end read as 0 (blocked).
+#[inline]
+fn window_from(bits: &[u64], at: usize) -> u64 {
+    let (word, shift) = (at / 64, at % 64);
+    let lo = bits.get(word).copied().unwrap_or(0);
+    let hi = bits.get(word + 1).copied().unwrap_or(0);
+    // The double shift keeps every shift amount below 64 without a branch.
+    lo >> shift | (hi << 1) << (63 - shift)
+}
+
+/// Bits `at, at − 1, …, at − 63` of a bitset as bits 0..64; bits before the start read as 0.
+#[inline]
+fn window_before(bits: &[u64], at: usize) -> u64 {
+    let window = if at >= 63 {
+        window_from(bits, at - 63)
+    } else {
+        window_from(bits, 0) << (63 - at)
+    };
+    window.reverse_bits()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -297,6 +352,35 @@ mod tests {
                 assert_eq!(forward >> i & 1 == 1, ahead, "from {p} + {i}");
                 let behind = p >= i && grid.is_free_padded(p - i);
                 assert_eq!(backward >> i & 1 == 1, behind, "before {p} - {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn columns_mirror_rows() {
+        let grid = Grid::from_fn(70, 90, |x, y| (x * 5 + y * 3) % 7 != 0);
+        for p in (0..grid.padded_len()).step_by(7) {
+            let t = grid.transposed_index(p);
+            assert_eq!(grid.untransposed_index(t), p);
+            let down = grid.column_bits_from(t);
+            let up = grid.column_bits_before(t);
+            // Consecutive transposed indices run down a column, then on to the next column.
+            let free_at = |t: usize| grid.is_free_padded(grid.untransposed_index(t));
+            for i in 0..64usize {
+                let expect = t + i < grid.padded_len() && free_at(t + i);
+                assert_eq!(down >> i & 1 == 1, expect, "down from {p} + {i}");
+                let expect = t >= i && free_at(t - i);
+                assert_eq!(up >> i & 1 == 1, expect, "up from {p} - {i}");
+            }
+            if p % grid.stride() > 0
+                && p / grid.stride() > 0
+                && p + grid.stride() < grid.padded_len()
+            {
+                assert_eq!(grid.column_bits_from(t) & 1 == 1, grid.is_free_padded(p));
+                assert_eq!(
+                    grid.column_bits_from(t) >> 1 & 1 == 1,
+                    grid.is_free_padded(p + grid.stride())
+                );
             }
         }
     }

@@ -21,7 +21,7 @@
 //! Horizontal runs are scanned 64 cells at a time on the bitset (the block-based jumping of
 //! "Improving Jump Point Search", Harabor & Grastien, ICAPS 2014): one word each of the row and
 //! of the rows above and below gives every forced cell and the first obstacle at once. Vertical
-//! runs step cell by cell with one 3 × 3 neighbourhood read per step.
+//! runs are scanned the same way on the grid's transposed (column-major) copy.
 //!
 //! Costs are exact ([`Cost`]) and the open list is the radix heap of the A*, so JPS returns the
 //! same optimal cost as A*. The path is expanded back to the full cell sequence.
@@ -79,25 +79,35 @@ struct Jumper<'a> {
     moves: &'a MoveTable,
     stride: usize,
     goal: usize,
+    /// The goal's index in the transposed layout.
+    goal_transposed: usize,
 }
 
 impl Jumper<'_> {
-    /// First jump point strictly east of `from` on its row, if any.
-    fn east(&self, from: usize) -> Option<usize> {
-        let (g, s) = (self.grid, self.stride);
+    /// First jump point after `from` scanning towards higher indices of a bit layout in which
+    /// the neighbouring lines are `s` apart: east along a row (`s` = row stride), or south down
+    /// a column of the transposed layout (`s` = column stride). One 64-bit window each of the
+    /// line and of the lines beside it gives every forced cell and the first obstacle at once.
+    fn scan_forward(
+        &self,
+        from: usize,
+        s: usize,
+        goal: usize,
+        window: impl Fn(usize) -> u64,
+    ) -> Option<usize> {
         let mut p = from + 1;
         loop {
-            let row = g.bits_from(p);
-            // Forced: free above (below) the cell while the cell behind that is blocked.
-            let forced = (g.bits_from(p - s) & !g.bits_from(p - s - 1))
-                | (g.bits_from(p + s) & !g.bits_from(p + s - 1));
-            let goal = if self.goal >= p && self.goal - p < 64 {
-                1u64 << (self.goal - p)
+            let line = window(p);
+            // Forced: free beside the cell while the cell behind that one is blocked.
+            let forced =
+                (window(p - s) & !window(p - s - 1)) | (window(p + s) & !window(p + s - 1));
+            let goal_bit = if goal >= p && goal - p < 64 {
+                1u64 << (goal - p)
             } else {
                 0
             };
-            let stop = (forced & row) | goal;
-            let (first_stop, first_wall) = (stop.trailing_zeros(), (!row).trailing_zeros());
+            let stop = (forced & line) | goal_bit;
+            let (first_stop, first_wall) = (stop.trailing_zeros(), (!line).trailing_zeros());
             if first_stop < first_wall {
                 return Some(p + first_stop as usize);
             }
@@ -108,21 +118,26 @@ impl Jumper<'_> {
         }
     }
 
-    /// First jump point strictly west of `from` on its row, if any.
-    fn west(&self, from: usize) -> Option<usize> {
-        let (g, s) = (self.grid, self.stride);
+    /// Like [`scan_forward`](Self::scan_forward) towards lower indices: west, or north.
+    fn scan_backward(
+        &self,
+        from: usize,
+        s: usize,
+        goal: usize,
+        window: impl Fn(usize) -> u64,
+    ) -> Option<usize> {
         let mut p = from - 1;
         loop {
-            let row = g.bits_before(p);
-            let forced = (g.bits_before(p - s) & !g.bits_before(p - s + 1))
-                | (g.bits_before(p + s) & !g.bits_before(p + s + 1));
-            let goal = if self.goal <= p && p - self.goal < 64 {
-                1u64 << (p - self.goal)
+            let line = window(p);
+            let forced =
+                (window(p - s) & !window(p - s + 1)) | (window(p + s) & !window(p + s + 1));
+            let goal_bit = if goal <= p && p - goal < 64 {
+                1u64 << (p - goal)
             } else {
                 0
             };
-            let stop = (forced & row) | goal;
-            let (first_stop, first_wall) = (stop.trailing_zeros(), (!row).trailing_zeros());
+            let stop = (forced & line) | goal_bit;
+            let (first_stop, first_wall) = (stop.trailing_zeros(), (!line).trailing_zeros());
             if first_stop < first_wall {
                 return Some(p - first_stop as usize);
             }
@@ -133,30 +148,31 @@ impl Jumper<'_> {
         }
     }
 
-    /// First jump point strictly north (`down == false`) or south of `from`, if any.
+    /// First jump point strictly east of `from` on its row, if any.
+    fn east(&self, from: usize) -> Option<usize> {
+        self.scan_forward(from, self.stride, self.goal, |i| self.grid.bits_from(i))
+    }
+
+    /// First jump point strictly west of `from` on its row, if any.
+    fn west(&self, from: usize) -> Option<usize> {
+        self.scan_backward(from, self.stride, self.goal, |i| self.grid.bits_before(i))
+    }
+
+    /// First jump point strictly south (`down`) or north of `from` in its column, scanned on the
+    /// grid's transposed bitset.
     fn vertical(&self, from: usize, down: bool) -> Option<usize> {
-        let (ahead, behind_left, behind_right) = if down { (S, NW, NE) } else { (N, SW, SE) };
-        let mut p = from;
-        loop {
-            let free = self.grid.neighbour_mask(p);
-            if free & ahead == 0 {
-                return None;
-            }
-            p = if down {
-                p + self.stride
-            } else {
-                p - self.stride
-            };
-            if p == self.goal {
-                return Some(p);
-            }
-            let free = self.grid.neighbour_mask(p);
-            if (free & W != 0 && free & behind_left == 0)
-                || (free & E != 0 && free & behind_right == 0)
-            {
-                return Some(p);
-            }
-        }
+        let g = self.grid;
+        let (t, s, goal) = (
+            g.transposed_index(from),
+            g.column_stride(),
+            self.goal_transposed,
+        );
+        let found = if down {
+            self.scan_forward(t, s, goal, |i| g.column_bits_from(i))
+        } else {
+            self.scan_backward(t, s, goal, |i| g.column_bits_before(i))
+        };
+        found.map(|t| g.untransposed_index(t))
     }
 
     fn straight(&self, from: usize, d: Direction) -> Option<usize> {
@@ -225,6 +241,7 @@ pub(crate) fn jps(
         moves,
         stride,
         goal: goal_index,
+        goal_transposed: grid.transposed_index(goal_index),
     };
     let (goal_x, goal_y) = (goal_index % stride, goal_index / stride);
     let f_at = |g: Cost, p: usize| {
