@@ -190,7 +190,7 @@ pub(crate) fn search(
         && result.stopped.is_none()
         && query.neighborhood == Neighborhood::SixteenEight
     {
-        let first = result;
+        let mut first = result;
         result = run(
             grid,
             query,
@@ -203,7 +203,7 @@ pub(crate) fn search(
         for side in 0..2 {
             result.counts[side].expanded += first.counts[side].expanded;
             result.counts[side].generated += first.counts[side].generated;
-            let mut expanded = first.expanded[side].clone();
+            let mut expanded = std::mem::take(&mut first.expanded[side]);
             expanded.append(&mut result.expanded[side]);
             result.expanded[side] = expanded;
         }

@@ -101,39 +101,59 @@ pub struct MoveTable {
     /// Padded-index offset of each direction.
     pub offsets: [isize; 8],
     /// Legal-move bitset for every possible neighbour mask.
-    pub legal: [u8; 256],
+    pub legal: &'static [u8; 256],
 }
 
+/// The lookup tables, built at compile time so that a query pays nothing for them.
+static LEGAL_FOUR: [u8; 256] = legal_table(Neighborhood::Four);
+static LEGAL_EIGHT: [u8; 256] = legal_table(Neighborhood::Eight);
+
 impl MoveTable {
-    /// Move data for `grid` under `neighborhood`.
+    /// Move data for `grid` under `neighborhood` (the fast planners serve only 4 and 8; the
+    /// others get the 8-neighbour table).
     pub fn new(grid: &Grid, neighborhood: Neighborhood) -> Self {
         let stride = grid.stride() as isize;
         let offsets = Direction::ALL.map(|d| d.dy() as isize * stride + d.dx() as isize);
-        let mut legal = [0u8; 256];
-        for (mask, slot) in legal.iter_mut().enumerate() {
-            *slot = legal_moves(mask as u8, neighborhood);
-        }
+        let legal = match neighborhood {
+            Neighborhood::Four => &LEGAL_FOUR,
+            _ => &LEGAL_EIGHT,
+        };
         Self { offsets, legal }
     }
 }
 
-/// The legal moves given which neighbours are free (the fast planner serves only 4 and 8).
-fn legal_moves(free: u8, neighborhood: Neighborhood) -> u8 {
+const fn legal_table(neighborhood: Neighborhood) -> [u8; 256] {
+    let mut table = [0u8; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        table[mask] = legal_moves(mask as u8, neighborhood);
+        mask += 1;
+    }
+    table
+}
+
+/// The legal moves given which neighbours are free.
+const fn legal_moves(free: u8, neighborhood: Neighborhood) -> u8 {
     let straight = free & 0x0F;
-    if neighborhood == Neighborhood::Four {
+    if matches!(neighborhood, Neighborhood::Four) {
         return straight;
     }
-    let has = |d: Direction| free >> d as u8 & 1 == 1;
-    let mut moves = straight;
-    for (diag, a, b) in [
+    // (diagonal, the two orthogonal cells it passes between)
+    let diagonals = [
         (Direction::NE, Direction::N, Direction::E),
         (Direction::SE, Direction::S, Direction::E),
         (Direction::SW, Direction::S, Direction::W),
         (Direction::NW, Direction::N, Direction::W),
-    ] {
-        if has(diag) && has(a) && has(b) {
+    ];
+    let mut moves = straight;
+    let mut i = 0;
+    while i < diagonals.len() {
+        let (diag, a, b) = diagonals[i];
+        let needed = 1 << diag as u8 | 1 << a as u8 | 1 << b as u8;
+        if free & needed == needed {
             moves |= 1 << diag as u8;
         }
+        i += 1;
     }
     moves
 }
