@@ -10,7 +10,8 @@ use crate::grid::{Cell, Grid};
 
 /// What one search produced, before it is turned into a [`Plan`](super::Plan).
 pub(crate) enum Outcome {
-    /// The goal was reached; the path runs from start to goal.
+    /// The goal was reached; the path runs from start to goal (written into the
+    /// scratch's path buffer, whose capacity it carries).
     Found(Vec<Cell>),
     /// The open list emptied without reaching the goal.
     Exhausted,
@@ -136,7 +137,15 @@ fn search(
             continue; // a stale duplicate of a cell already expanded at lower cost
         }
         if cell == goal_index {
-            return Outcome::Found(reconstruct(grid, moves, scratch, start_index, goal_index));
+            let buffer = std::mem::take(&mut scratch.path);
+            return Outcome::Found(reconstruct(
+                grid,
+                moves,
+                scratch,
+                start_index,
+                goal_index,
+                buffer,
+            ));
         }
         scratch.close(cell);
         counts.expanded += 1;
@@ -174,15 +183,18 @@ fn search(
     }
 }
 
-/// Walks parent directions back from the goal and returns the path from start to goal.
+/// Walks parent directions back from the goal and returns the path from start to goal, written
+/// into `path` (cleared first) so that its capacity is reused.
 fn reconstruct(
     grid: &Grid,
     moves: &MoveTable,
     scratch: &Scratch,
     start: usize,
     goal: usize,
+    mut path: Vec<Cell>,
 ) -> Vec<Cell> {
-    let mut path = vec![grid.cell_at(goal)];
+    path.clear();
+    path.push(grid.cell_at(goal));
     let mut cell = goal;
     while cell != start {
         let d = scratch.direction(cell) as usize;

@@ -264,7 +264,15 @@ pub(crate) fn jps(
             continue; // a stale duplicate
         }
         if cell == goal_index {
-            return Outcome::Found(reconstruct(grid, moves, scratch, start_index, goal_index));
+            let buffer = std::mem::take(&mut scratch.path);
+            return Outcome::Found(reconstruct(
+                grid,
+                moves,
+                scratch,
+                start_index,
+                goal_index,
+                buffer,
+            ));
         }
         scratch.close(cell);
         counts.expanded += 1;
@@ -317,8 +325,10 @@ fn reconstruct(
     scratch: &Scratch,
     start: usize,
     goal: usize,
+    mut path: Vec<Cell>,
 ) -> Vec<Cell> {
-    let mut path = vec![grid.cell_at(goal)];
+    path.clear();
+    path.push(grid.cell_at(goal));
     let mut jump_point = goal;
     while jump_point != start {
         let d = Direction::ALL[scratch.direction(jump_point) as usize];

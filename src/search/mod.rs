@@ -28,7 +28,7 @@ pub use options::{
     turn_penalty_for_angle, AdaptiveFormula, CornerRule, Meeting, OpenListKind, TurnPenalty, Weight,
 };
 pub use preset::{Preset, Smoothing};
-pub use scratch::Scratch;
+pub use scratch::{Scratch, BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
 
 use crate::grid::{Cell, Grid};
@@ -159,7 +159,7 @@ pub struct SearchStats {
 }
 
 /// A found path.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Plan {
     /// The cells from start to goal, each a legal move from the one before.
     pub path: Vec<Cell>,
@@ -227,7 +227,8 @@ pub enum PlanError {
 
 /// Plans a path on `grid` as `query` asks.
 ///
-/// `scratch` is reused memory (keep one per thread); `stop` can end the search early.
+/// `scratch` is reused memory (keep one per thread); `stop` can end the search early. To reuse
+/// the returned path's memory as well, call [`plan_into`].
 ///
 /// # Example
 /// ```
@@ -247,12 +248,38 @@ pub fn plan(
     scratch: &mut Scratch,
     stop: &Stop,
 ) -> Result<Plan, PlanError> {
+    let mut out = Plan::default();
+    plan_into(grid, query, scratch, stop, &mut out)?;
+    Ok(out)
+}
+
+/// [`plan`], writing the result into `out` and reusing the memory of its `path`.
+///
+/// This is the allocation-free form for callers that plan in a loop: once `out.path` and the
+/// scratch's own path buffer have grown to the longest path seen, an `astar`, `dijkstra` or
+/// `jps` query without smoothing or recorded cells allocates nothing at all (a test counts).
+/// On error `out` is left as it was, apart from its path's memory moving into `scratch`.
+pub fn plan_into(
+    grid: &Grid,
+    query: &Query,
+    scratch: &mut Scratch,
+    stop: &Stop,
+    out: &mut Plan,
+) -> Result<(), PlanError> {
     validate_endpoints(grid, query)?;
+    // The caller's buffer becomes the one the search writes into; the scratch keeps whichever
+    // buffer is not returned, so the two trade places query by query without allocating.
+    if out.path.capacity() > scratch.path.capacity() {
+        std::mem::swap(&mut out.path, &mut scratch.path);
+    }
     let started = Instant::now();
     let found = if query.start == query.goal {
         // Already there; every planner agrees, and none needs to search.
+        let mut path = std::mem::take(&mut scratch.path);
+        path.clear();
+        path.push(query.start);
         Found {
-            path: vec![query.start],
+            path,
             meeting: query.bidirectional.map(|_| query.start),
             expanded_per_direction: query.bidirectional.map(|_| [0, 0]),
             ..Found::default()
@@ -314,7 +341,12 @@ pub fn plan(
         );
         fast_result(outcome, counts, started)?
     };
-    Ok(found.into_plan(grid, query))
+    let previous = std::mem::replace(out, found.into_plan(grid, query));
+    // Keep the old path's memory for the next query.
+    if previous.path.capacity() > scratch.path.capacity() {
+        scratch.path = previous.path;
+    }
+    Ok(())
 }
 
 /// The result of the fast planners (A*, JPS), which share their outcome type.

@@ -17,6 +17,14 @@
 //! A cell whose cost improves is pushed again rather than updated in place; the stale entry is
 //! skipped when it surfaces because its cell is already closed.
 //!
+//! Memory: the buckets share one pool of fixed-size chunks instead of owning a vector each. With
+//! a vector per bucket every bucket keeps the capacity of its fullest moment, and since entries
+//! migrate from bucket to bucket as they are redistributed, the sum of those capacities measured
+//! 10–20 times the most entries ever live at once (16 MB against 0.9 MB on `Boston_0_1024`). A
+//! chunk pool holds at most the live entries plus one partly filled chunk per bucket, which is
+//! what keeps a worker's whole search memory within 12 bytes per cell (see `tests/memory.rs`).
+//! Each entry takes 16 bytes (the key and the cell side by side, so a push writes one cache line).
+//!
 //! A key smaller than the last popped one is raised to it. That never happens with the
 //! consistent heuristics (exact costs guarantee it); it can with an inconsistent one (Manhattan on
 //! eight neighbours), which is not optimal anyway, or by one rounding step with Euclidean.
@@ -30,18 +38,55 @@ pub(crate) struct Entry {
     pub cell: u32,
 }
 
+/// Entries per chunk: small, so that the one partly filled chunk each bucket may hold costs
+/// little on small maps, and large enough that taking a new chunk is rare.
+const CHUNK: usize = 64;
+/// Buckets: one for keys equal to the last popped key, one per bit position of a `u64`.
+const BUCKETS: usize = 65;
+/// No chunk.
+const NONE: u32 = u32::MAX;
+
+/// The top chunk of a bucket and how many entries it holds.
+#[derive(Debug, Clone, Copy)]
+struct Top {
+    chunk: u32,
+    len: u32,
+}
+
+impl Top {
+    /// An empty bucket: no chunk, counted as full so that the next push takes one.
+    const EMPTY: Top = Top {
+        chunk: NONE,
+        len: CHUNK as u32,
+    };
+}
+
 /// A reusable monotone priority queue on `f`.
+///
+/// Bucket `b` is a stack of chunks: `top[b].chunk` is its top chunk, filled to `top[b].len`
+/// entries (possibly none), and every chunk below it is full. An empty bucket has no chunk and counts as full,
+/// so a push tests one number. Chunk `c` owns slots `c * CHUNK ..` of `entries`; `next[c]`
+/// links it to the chunk below, or, for a free chunk, to the next free one.
 #[derive(Debug)]
 pub(crate) struct OpenList {
     last: u64,
-    buckets: [Vec<(u64, u32)>; 65],
+    /// Bit `b` set when bucket `b` holds entries.
+    occupied: u128,
+    top: [Top; BUCKETS],
+    entries: Vec<(u64, u32)>,
+    next: Vec<u32>,
+    free: u32,
 }
 
 impl Default for OpenList {
     fn default() -> Self {
         Self {
             last: 0,
-            buckets: std::array::from_fn(|_| Vec::new()),
+            occupied: 0,
+            top: [Top::EMPTY; BUCKETS],
+            entries: Vec::new(),
+            next: Vec::new(),
+            free: NONE,
         }
     }
 }
@@ -52,11 +97,15 @@ fn bucket_of(key: u64, last: u64) -> usize {
 }
 
 impl OpenList {
-    /// Empties the list, keeping its capacity.
+    /// Empties the list, keeping its memory: every chunk goes back to the free list.
     pub fn clear(&mut self) {
-        for bucket in &mut self.buckets {
-            bucket.clear();
+        let chunks = self.next.len() as u32;
+        for c in 0..chunks {
+            self.next[c as usize] = if c + 1 < chunks { c + 1 } else { NONE };
         }
+        self.free = if chunks > 0 { 0 } else { NONE };
+        self.top = [Top::EMPTY; BUCKETS];
+        self.occupied = 0;
         self.last = 0;
     }
 
@@ -65,33 +114,145 @@ impl OpenList {
     pub fn push(&mut self, f: f64, cell: u32) {
         debug_assert!(f >= 0.0);
         let key = f.to_bits().max(self.last);
-        self.buckets[bucket_of(key, self.last)].push((key, cell));
+        self.push_key(bucket_of(key, self.last), key, cell);
+    }
+
+    #[inline(always)]
+    fn push_key(&mut self, bucket: usize, key: u64, cell: u32) {
+        if self.top[bucket].len == CHUNK as u32 {
+            let chunk = self.take_chunk();
+            self.next[chunk as usize] = self.top[bucket].chunk;
+            self.top[bucket] = Top { chunk, len: 0 };
+        }
+        if self.top[bucket].len == 0 {
+            // The bucket may have been empty. Only here: a variable `u128` shift is not free.
+            self.occupied |= 1 << bucket;
+        }
+        let top = &mut self.top[bucket];
+        self.entries[top.chunk as usize * CHUNK + top.len as usize] = (key, cell);
+        top.len += 1;
+    }
+
+    /// A chunk from the free list, or a new one. The pool grows by half its size at a time, so
+    /// at most a third of it is slack.
+    #[inline(always)]
+    fn take_chunk(&mut self) -> u32 {
+        if self.free == NONE {
+            self.grow();
+        }
+        let chunk = self.free;
+        self.free = self.next[chunk as usize];
+        chunk
+    }
+
+    #[cold]
+    fn grow(&mut self) {
+        let chunks = self.next.len();
+        let more = (chunks / 2).max(4);
+        self.entries.reserve_exact(more * CHUNK);
+        self.next.reserve_exact(more);
+        self.entries.resize((chunks + more) * CHUNK, (0, 0));
+        for c in chunks..chunks + more {
+            self.next.push(if c + 1 < chunks + more {
+                c as u32 + 1
+            } else {
+                NONE
+            });
+        }
+        self.free = chunks as u32;
+    }
+
+    /// Removes the top entry of a non-empty bucket.
+    ///
+    /// A top chunk that empties stays in place until the bucket needs the chunk below, so a
+    /// bucket that is pushed and popped in turn at a chunk boundary does not take and return a
+    /// chunk on every step.
+    #[inline(always)]
+    fn pop_from(&mut self, bucket: usize) -> (u64, u32) {
+        let top = &mut self.top[bucket];
+        if top.len == 0 {
+            // Release the empty top chunk and expose the full one below.
+            let empty = top.chunk;
+            *top = Top {
+                chunk: self.next[empty as usize],
+                len: CHUNK as u32,
+            };
+            self.next[empty as usize] = self.free;
+            self.free = empty;
+        }
+        let top = &mut self.top[bucket];
+        top.len -= 1;
+        let entry = self.entries[top.chunk as usize * CHUNK + top.len as usize];
+        if top.len == 0 && self.next[top.chunk as usize] == NONE {
+            self.occupied &= !(1 << bucket);
+        }
+        entry
     }
 
     /// Removes an entry with the smallest `f` (the newest among equals).
     #[inline(always)]
     pub fn pop(&mut self) -> Option<Entry> {
-        if self.buckets[0].is_empty() {
-            let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let (lower, upper) = self.buckets.split_at_mut(i);
-            let source = &mut upper[0];
-            let min = source.iter().map(|&(key, _)| key).min().unwrap();
-            // Every key of bucket i differs from `min` below bit i - 1, so each lands lower.
-            for (key, cell) in source.drain(..) {
-                lower[bucket_of(key, min)].push((key, cell));
+        if self.occupied & 1 == 0 {
+            if self.occupied == 0 {
+                return None;
             }
-            self.last = min;
+            self.redistribute(self.occupied.trailing_zeros() as usize);
         }
-        let (key, cell) = self.buckets[0].pop()?;
+        let (key, cell) = self.pop_from(0);
         Some(Entry {
             f: f64::from_bits(key),
             cell,
         })
     }
 
+    /// Empties bucket `i`, its smallest key becoming the last popped one: every other key of
+    /// the bucket differs from it below bit i − 1, so each lands in a lower bucket. Entries are
+    /// moved oldest first, so each lower bucket's stack keeps the newest on top.
+    #[cold]
+    fn redistribute(&mut self, i: usize) {
+        // Reverse the chain, so it runs from the oldest (full) chunk to the newest.
+        let (mut chunk, mut reversed) = (self.top[i].chunk, NONE);
+        let newest = chunk;
+        let newest_len = self.top[i].len as usize;
+        while chunk != NONE {
+            let below = self.next[chunk as usize];
+            self.next[chunk as usize] = reversed;
+            reversed = chunk;
+            chunk = below;
+        }
+        let len_of = |chunk: u32| if chunk == newest { newest_len } else { CHUNK };
+        let mut min = u64::MAX;
+        let mut chunk = reversed;
+        while chunk != NONE {
+            let base = chunk as usize * CHUNK;
+            let keys = self.entries[base..base + len_of(chunk)]
+                .iter()
+                .map(|&(key, _)| key);
+            min = keys.fold(min, u64::min);
+            chunk = self.next[chunk as usize];
+        }
+        self.last = min;
+        self.top[i] = Top::EMPTY;
+        self.occupied &= !(1 << i);
+        let mut chunk = reversed;
+        while chunk != NONE {
+            let base = chunk as usize * CHUNK;
+            for slot in base..base + len_of(chunk) {
+                let (key, cell) = self.entries[slot];
+                self.push_key(bucket_of(key, min), key, cell);
+            }
+            // Read to the end: only now may the chunk be reused.
+            let after = self.next[chunk as usize];
+            self.next[chunk as usize] = self.free;
+            self.free = chunk;
+            chunk = after;
+        }
+    }
+
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        self.buckets.iter().map(|b| b.capacity() * 16).sum()
+        self.entries.capacity() * std::mem::size_of::<(u64, u32)>()
+            + self.next.capacity() * std::mem::size_of::<u32>()
     }
 }
 

@@ -1,27 +1,37 @@
 //! Per-cell search memory that is reused between queries instead of being cleared.
 //!
-//! Every cell has a 32-bit stamp: the upper 27 bits hold the generation (query number) that
+//! Every cell has a 16-bit stamp: the upper 11 bits hold the generation (query number) that
 //! last touched the cell, bit 4 says whether it is closed, and the low four bits hold the
 //! direction of its parent. A cell whose generation is not the current one is simply "unseen",
-//! so starting a query costs one increment, not a pass over the arrays. With the 8-byte
-//! [`Cost`] that is 12 bytes per cell.
+//! so starting a query costs one increment, not a pass over the arrays; only when the
+//! generation wraps, once every 2047 queries, are the stamps zeroed (2 bytes per cell, a memset
+//! that costs far less than one search over the map). With the 8-byte [`Cost`] that is
+//! 10 bytes per cell, which leaves room for the open list within the 12 bytes per cell a worker
+//! may use (the README's memory figures).
 
 use super::cost::Cost;
 use super::general::GeneralScratch;
 use super::open_list::OpenList;
+use crate::grid::Cell;
 
 const GENERATION_SHIFT: u32 = 5;
-const CLOSED_BIT: u32 = 1 << 4;
-const DIRECTION_MASK: u32 = 0x0F;
-const MAX_GENERATION: u32 = u32::MAX >> GENERATION_SHIFT;
+const CLOSED_BIT: u16 = 1 << 4;
+const DIRECTION_MASK: u16 = 0x0F;
+const MAX_GENERATION: u16 = u16::MAX >> GENERATION_SHIFT;
+
+/// Bytes of per-cell search memory: a 2-byte stamp and an 8-byte [`Cost`].
+pub const BYTES_PER_CELL: usize = std::mem::size_of::<u16>() + std::mem::size_of::<Cost>();
 
 /// Reusable memory for one search at a time; keep one per worker thread.
 #[derive(Debug, Default)]
 pub struct Scratch {
-    generation: u32,
-    stamps: Vec<u32>,
+    generation: u16,
+    stamps: Vec<u16>,
     costs: Vec<Cost>,
     pub(crate) open: OpenList,
+    /// The path buffer a fast planner writes into; [`plan_into`](super::plan_into) swaps it
+    /// with the caller's, so neither side allocates once both have grown.
+    pub(crate) path: Vec<Cell>,
     /// Memory of the general planner, allocated the first time it runs.
     pub(crate) general: GeneralScratch,
 }
@@ -30,7 +40,7 @@ impl Scratch {
     /// Prepares for a query on a grid of `padded_len` padded cells.
     ///
     /// Grows the arrays when a larger map comes along (the only allocation after warm-up) and
-    /// clears them only when the generation counter wraps, once every 134 million queries.
+    /// clears the stamps only when the generation counter wraps, once every 2047 queries.
     pub(crate) fn begin(&mut self, padded_len: usize) {
         if self.stamps.len() < padded_len {
             self.stamps.resize(padded_len, 0);
@@ -44,9 +54,13 @@ impl Scratch {
         self.open.clear();
     }
 
-    /// Bytes held by the per-cell arrays and the open list.
+    /// Bytes held by the per-cell arrays, the open list and the path buffer (not by the paper
+    /// planner's separate memory).
     pub fn memory_bytes(&self) -> usize {
-        self.stamps.capacity() * 4 + self.costs.capacity() * 8 + self.open.memory_bytes()
+        self.stamps.capacity() * std::mem::size_of::<u16>()
+            + self.costs.capacity() * std::mem::size_of::<Cost>()
+            + self.open.memory_bytes()
+            + self.path.capacity() * std::mem::size_of::<Cell>()
     }
 
     /// Whether the cell has been reached in this query.
@@ -70,13 +84,14 @@ impl Scratch {
     /// The direction index of the move that reached a seen cell.
     #[inline(always)]
     pub(crate) fn direction(&self, cell: usize) -> u32 {
-        self.stamps[cell] & DIRECTION_MASK
+        u32::from(self.stamps[cell] & DIRECTION_MASK)
     }
 
     /// Records a better cost to `cell`, reached by move `direction`; the cell is open.
     #[inline(always)]
     pub(crate) fn reach(&mut self, cell: usize, cost: Cost, direction: u32) {
-        self.stamps[cell] = self.generation << GENERATION_SHIFT | direction;
+        debug_assert!(direction <= u32::from(DIRECTION_MASK));
+        self.stamps[cell] = self.generation << GENERATION_SHIFT | direction as u16;
         self.costs[cell] = cost;
     }
 
