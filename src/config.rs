@@ -134,6 +134,10 @@ pub struct ScenArgs {
     /// Print one JSON summary object on the last line.
     #[arg(long)]
     pub json: bool,
+    /// Skip the map's jump table (built as the server builds it when storing a map), so that
+    /// `jps` scans its jumps online.
+    #[arg(long)]
+    pub no_jump_table: bool,
 }
 
 /// Arguments of `gridplan maps`.

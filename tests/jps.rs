@@ -1,5 +1,6 @@
 //! Jump Point Search is optimal: the same cost as A* on seeded random grids, a legal full cell
-//! path (no corner cut), and the published optimal length on a sample of every Moving AI map.
+//! path (no corner cut), and the published optimal length on a sample of every Moving AI map —
+//! both with online jumps and with the map's precomputed jump table.
 
 use gridplan::grid::{parse_movingai, random_map, Cell, Grid, MapLimits};
 use gridplan::path::check_path;
@@ -20,6 +21,8 @@ fn jps_matches_astar_on_random_grids() {
     for seed in 0..4000u64 {
         let n = 3 + (seed % 40) as u32;
         let grid = random_map(n, n, 0.1 + (seed % 5) as f64 * 0.08, seed);
+        let mut tabled = grid.clone();
+        assert!(tabled.prepare_jump_table().is_some());
         let corners = [
             (0, 0),
             (n - 1, n - 1),
@@ -35,28 +38,30 @@ fn jps_matches_astar_on_random_grids() {
             }
             let expected =
                 plan(&grid, &Query::new(start, goal), &mut a, &Stop::never()).map(|p| p.cost);
-            let got = plan(&grid, &jps(start, goal), &mut b, &Stop::never());
-            match (&expected, &got) {
-                (Ok(cost), Ok(p)) => {
-                    assert!(
-                        (cost - p.cost).abs() < 1e-9,
-                        "seed {seed}: A* {cost}, JPS {}",
-                        p.cost
-                    );
-                    check_path(&grid, &p.path, start, goal, Neighborhood::Eight)
-                        .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
-                    assert!(p.optimal);
-                    compared += 1;
+            for grid in [&grid, &tabled] {
+                let got = plan(grid, &jps(start, goal), &mut b, &Stop::never());
+                match (&expected, &got) {
+                    (Ok(cost), Ok(p)) => {
+                        assert!(
+                            (cost - p.cost).abs() < 1e-9,
+                            "seed {seed}: A* {cost}, JPS {}",
+                            p.cost
+                        );
+                        check_path(grid, &p.path, start, goal, Neighborhood::Eight)
+                            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+                        assert!(p.optimal);
+                        compared += 1;
+                    }
+                    (Err(_), Err(_)) => {}
+                    _ => panic!(
+                        "seed {seed}: A* {expected:?}, JPS {:?}",
+                        got.as_ref().map(|p| p.cost)
+                    ),
                 }
-                (Err(_), Err(_)) => {}
-                _ => panic!(
-                    "seed {seed}: A* {expected:?}, JPS {:?}",
-                    got.as_ref().map(|p| p.cost)
-                ),
             }
         }
     }
-    assert!(compared > 5000, "only {compared} paths compared");
+    assert!(compared > 10000, "only {compared} paths compared");
 }
 
 #[test]
@@ -106,23 +111,27 @@ fn jps_matches_the_published_optimal_lengths() {
         "8room_000",
     ] {
         let (grid, scenarios) = movingai(name);
+        let mut tabled = grid.clone();
+        assert!(tabled.prepare_jump_table().is_some(), "{name} gets a table");
         let sample: Vec<_> = scenarios.iter().step_by(20).cloned().collect();
-        let summary = run_scenarios(&grid, &sample, &jps(Cell::new(0, 0), Cell::new(0, 0)));
-        assert_eq!(
-            summary.mismatches, 0,
-            "{name}: {:?}",
-            summary.mismatch_examples
-        );
-        // Every path of a smaller sample is legal move by move.
-        for s in sample.iter().step_by(10) {
-            let p = plan(
-                &grid,
-                &jps(s.start, s.goal),
-                &mut Scratch::default(),
-                &Stop::never(),
-            )
-            .unwrap();
-            check_path(&grid, &p.path, s.start, s.goal, Neighborhood::Eight).unwrap();
+        for grid in [&grid, &tabled] {
+            let summary = run_scenarios(grid, &sample, &jps(Cell::new(0, 0), Cell::new(0, 0)));
+            assert_eq!(
+                summary.mismatches, 0,
+                "{name}: {:?}",
+                summary.mismatch_examples
+            );
+            // Every path of a smaller sample is legal move by move.
+            for s in sample.iter().step_by(10) {
+                let p = plan(
+                    grid,
+                    &jps(s.start, s.goal),
+                    &mut Scratch::default(),
+                    &Stop::never(),
+                )
+                .unwrap();
+                check_path(grid, &p.path, s.start, s.goal, Neighborhood::Eight).unwrap();
+            }
         }
     }
 }

@@ -39,8 +39,14 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
     let limits = MapLimits {
         max_cells: u64::MAX,
     };
-    let grid = parse_movingai(&read(&map_path)?, &limits)
+    let mut grid = parse_movingai(&read(&map_path)?, &limits)
         .map_err(|e| format!("{}: {e}", map_path.display()))?;
+    let jump_table = if args.no_jump_table {
+        None
+    } else {
+        grid.prepare_jump_table()
+    };
+    let jump_table_ms = jump_table.map(|t| t.as_secs_f64() * 1e3);
     if let Some(s) = scenarios
         .iter()
         .find(|s| s.width != grid.width() || s.height != grid.height())
@@ -76,16 +82,18 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
                 "expanded_nodes": summary.expanded_nodes,
                 "mean_cost_ratio": summary.mean_cost_ratio,
                 "optimal": judged,
+                "jump_table_ms": jump_table_ms,
             })
         );
     } else {
         println!(
-            "{}: {} scenarios, {} mismatches, search time {search_time_s:.3} s (median {median_search_us:.1} µs), {} nodes expanded, mean cost / optimal {:.4}",
+            "{}: {} scenarios, {} mismatches, search time {search_time_s:.3} s (median {median_search_us:.1} µs), {} nodes expanded, mean cost / optimal {:.4}, jump table {}",
             args.file.display(),
             summary.scenarios,
             summary.mismatches,
             summary.expanded_nodes,
-            summary.mean_cost_ratio
+            summary.mean_cost_ratio,
+            jump_table_ms.map_or("none".to_string(), |ms| format!("built in {ms:.1} ms"))
         );
     }
     Ok(if judged { summary.mismatches } else { 0 })

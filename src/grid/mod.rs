@@ -16,6 +16,7 @@ pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::inflate;
 pub use parse::{parse_cells, parse_movingai, parse_rows, MapError, MapLimits};
 
+use crate::search::JumpTable;
 use sha2::{Digest, Sha256};
 
 /// A cell of the grid: `x` is the column, `y` the row (row 0 is the first text row).
@@ -38,7 +39,7 @@ impl Cell {
 ///
 /// Storage is one bit per cell (plus a blocked border) in rows, and again in columns for
 /// vertical scans, so an 8192 × 8192 map takes about 16 MiB.
-#[derive(Clone, PartialEq, Eq)]
+#[derive(Clone)]
 pub struct Grid {
     width: u32,
     height: u32,
@@ -51,7 +52,19 @@ pub struct Grid {
     /// that Jump Point Search scans vertical runs 64 cells at a time too. Another bit per cell.
     columns: Vec<u64>,
     free_cells: u64,
+    /// The optional per-map jump table of [`jps`](crate::search), built by
+    /// [`Grid::prepare_jump_table`]; dropped by any change to the cells.
+    jumps: Option<Box<JumpTable>>,
 }
+
+/// Grids are equal when their cells are; a jump table is derived data.
+impl PartialEq for Grid {
+    fn eq(&self, other: &Self) -> bool {
+        self.width == other.width && self.height == other.height && self.bits == other.bits
+    }
+}
+
+impl Eq for Grid {}
 
 impl std::fmt::Debug for Grid {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -59,6 +72,7 @@ impl std::fmt::Debug for Grid {
             .field("width", &self.width)
             .field("height", &self.height)
             .field("free_cells", &self.free_cells)
+            .field("jump_table", &self.jumps.is_some())
             .finish()
     }
 }
@@ -80,6 +94,7 @@ impl Grid {
             bits: vec![0; padded / 64 + 2],
             columns: vec![0; padded / 64 + 2],
             free_cells: 0,
+            jumps: None,
         }
     }
 
@@ -131,6 +146,7 @@ impl Grid {
     /// # Panics
     /// If the cell is off the map.
     pub fn set_free(&mut self, x: u32, y: u32, free: bool) {
+        self.jumps = None;
         assert!(
             x < self.width && y < self.height,
             "cell ({x}, {y}) is off the map"
@@ -263,9 +279,25 @@ impl Grid {
             | bit(top, 0) << 7
     }
 
-    /// Bytes of memory this grid holds, for the map store's budget.
+    /// Bytes of memory this grid holds, for the map store's budget (its jump table included).
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Self>() + (self.bits.len() + self.columns.len()) * 8
+        std::mem::size_of::<Self>()
+            + (self.bits.len() + self.columns.len()) * 8
+            + self.jumps.as_ref().map_or(0, |t| t.memory_bytes())
+    }
+
+    /// Builds the jump table that speeds up `jps` (see [`JumpTable`]), unless the map is too
+    /// large for one. Returns the time it took, or `None` when no table was built.
+    pub fn prepare_jump_table(&mut self) -> Option<std::time::Duration> {
+        let started = std::time::Instant::now();
+        self.jumps = JumpTable::build(self).map(Box::new);
+        self.jumps.as_ref().map(|_| started.elapsed())
+    }
+
+    /// The jump table, if one was built.
+    #[inline]
+    pub fn jump_table(&self) -> Option<&JumpTable> {
+        self.jumps.as_deref()
     }
 
     /// A content-derived identifier: the same grid gives the same id on every replica and

@@ -12,6 +12,7 @@ pub use preload::{load_dir, PreloadError};
 use crate::grid::Grid;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
 
 /// A stored map: its grid and what the API reports about it.
 #[derive(Debug)]
@@ -24,6 +25,9 @@ pub struct StoredMap {
     pub pinned: bool,
     /// The grid, shared with plans in flight.
     pub grid: Arc<Grid>,
+    /// How long building the grid's jump table took, when it has one (maps up to
+    /// [`JumpTable::MAX_CELLS`](crate::search::JumpTable::MAX_CELLS) cells).
+    pub jump_table_build: Option<Duration>,
 }
 
 impl StoredMap {
@@ -132,15 +136,26 @@ impl MapStore {
     ///
     /// Storing a grid whose id is already present keeps the stored one and reports
     /// [`Inserted::Existing`]; that is what makes uploads idempotent.
+    ///
+    /// A new map gets its jump table here, once, outside the lock (tens of milliseconds for a
+    /// 1024 × 1024 map); the table counts against the budget with the grid.
     pub fn insert(
         &self,
-        grid: Grid,
+        mut grid: Grid,
         id: Option<String>,
         name: Option<String>,
         pinned: bool,
     ) -> Result<(Arc<StoredMap>, Inserted), StoreError> {
         let id = id.unwrap_or_else(|| grid.content_id());
+        if let Some(existing) = self.lock().touch(&id) {
+            return Ok((existing, Inserted::Existing));
+        }
+        let jump_table_build = grid.prepare_jump_table();
+        if let Some(took) = jump_table_build {
+            tracing::info!(map_id = %id, build_ms = took.as_secs_f64() * 1e3, "built jump table");
+        }
         let mut inner = self.lock();
+        // Another request may have stored the same map meanwhile.
         if let Some(existing) = inner.touch(&id) {
             return Ok((existing, Inserted::Existing));
         }
@@ -149,6 +164,7 @@ impl MapStore {
             name,
             pinned,
             grid: Arc::new(grid),
+            jump_table_build,
         });
         let needed = map.memory_bytes();
         if !pinned {
@@ -253,9 +269,13 @@ mod tests {
 
     #[test]
     fn evicts_least_recently_used_but_never_pinned() {
-        let one = grid(0).memory_bytes() + 16;
+        // A stored map counts its jump table too.
+        let mut tabled = grid(0);
+        tabled.prepare_jump_table().unwrap();
+        let one = tabled.memory_bytes() + 16;
         let store = MapStore::new(3 * one);
         let (pinned, _) = store.insert(grid(0), Some("p".into()), None, true).unwrap();
+        assert!(pinned.grid.jump_table().is_some() && pinned.jump_table_build.is_some());
         let (a, _) = store.insert(grid(1), None, None, false).unwrap();
         let (b, _) = store.insert(grid(2), None, None, false).unwrap();
         store.get(&a.id); // a is now more recent than b

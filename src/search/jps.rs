@@ -28,6 +28,7 @@
 
 use super::astar::{Counts, Outcome};
 use super::cost::Cost;
+use super::jump_table::{components, JumpTable};
 use super::moves::{Direction, MoveTable};
 use super::open_list::Entry;
 use super::scratch::Scratch;
@@ -73,7 +74,21 @@ fn successors(reached_by: Direction, free: u8) -> u8 {
     }
 }
 
-/// The grid seen by the jump functions.
+/// Whether a cell entered by the straight move `d` is a jump point: a wall beside the run ends
+/// there (`free` is the cell's [`Grid::neighbour_mask`]).
+pub(super) fn is_forced(d: Direction, free: u8) -> bool {
+    successors(d, free) != 1 << d as u8
+}
+
+/// Where the jumps from a cell land: scanned online, or looked up in a [`JumpTable`].
+trait Jumps {
+    /// First jump point (or the goal) strictly beyond `from` along the straight direction `d`.
+    fn straight(&self, from: usize, d: Direction) -> Option<usize>;
+    /// First jump point (or the goal) along the diagonal `d` from `from`.
+    fn diagonal(&self, from: usize, d: Direction) -> Option<usize>;
+}
+
+/// The grid seen by the online jump functions.
 struct Jumper<'a> {
     grid: &'a Grid,
     moves: &'a MoveTable,
@@ -174,7 +189,9 @@ impl Jumper<'_> {
         };
         found.map(|t| g.untransposed_index(t))
     }
+}
 
+impl Jumps for Jumper<'_> {
     fn straight(&self, from: usize, d: Direction) -> Option<usize> {
         match d {
             Direction::E => self.east(from),
@@ -188,13 +205,7 @@ impl Jumper<'_> {
     /// First jump point along the diagonal `d` from `from`, if any: the goal, or a cell from
     /// which one of the two straight components finds a jump point.
     fn diagonal(&self, from: usize, d: Direction) -> Option<usize> {
-        let (horizontal, vertical) = match d {
-            Direction::NE => (Direction::E, Direction::N),
-            Direction::SE => (Direction::E, Direction::S),
-            Direction::SW => (Direction::W, Direction::S),
-            Direction::NW => (Direction::W, Direction::N),
-            _ => unreachable!("diagonal() takes a diagonal direction"),
-        };
+        let (horizontal, vertical) = components(d);
         let bit = 1u8 << d as u8;
         let offset = self.moves.offsets[d as usize];
         let mut p = from;
@@ -213,6 +224,81 @@ impl Jumper<'_> {
     }
 }
 
+/// The jumps looked up in a map's [`JumpTable`]; only the goal is checked here.
+struct TableJumper<'a> {
+    table: &'a JumpTable,
+    offsets: [isize; 8],
+    stride: usize,
+    goal: usize,
+    /// The goal's padded column and row.
+    goal_x: usize,
+    goal_y: usize,
+}
+
+impl TableJumper<'_> {
+    /// How many steps along `d` from `from` the goal lies, if it lies on that ray at all.
+    #[inline(always)]
+    fn goal_steps(&self, from: usize, d: Direction) -> Option<usize> {
+        let (x, y) = (from % self.stride, from / self.stride);
+        match d {
+            Direction::E => (y == self.goal_y && self.goal_x > x).then(|| self.goal_x - x),
+            Direction::W => (y == self.goal_y && self.goal_x < x).then(|| x - self.goal_x),
+            Direction::S => (x == self.goal_x && self.goal_y > y).then(|| self.goal_y - y),
+            Direction::N => (x == self.goal_x && self.goal_y < y).then(|| y - self.goal_y),
+            _ => None,
+        }
+    }
+
+    #[inline(always)]
+    fn step(&self, from: usize, d: Direction, k: usize) -> usize {
+        (from as isize + self.offsets[d as usize] * k as isize) as usize
+    }
+}
+
+impl Jumps for TableJumper<'_> {
+    #[inline(always)]
+    fn straight(&self, from: usize, d: Direction) -> Option<usize> {
+        let distance = self.table.get(from, d);
+        if let Some(j) = self.goal_steps(from, d) {
+            if j <= distance.unsigned_abs() as usize {
+                return Some(self.goal);
+            }
+        }
+        (distance > 0).then(|| self.step(from, d, distance as usize))
+    }
+
+    #[inline(always)]
+    fn diagonal(&self, from: usize, d: Direction) -> Option<usize> {
+        let distance = self.table.get(from, d);
+        let reach = distance.unsigned_abs() as usize;
+        // Steps towards the goal along each axis of `d`; both positive when the goal lies in
+        // the quadrant the run heads into.
+        let (x, y) = (from % self.stride, from / self.stride);
+        let along_x = (self.goal_x as isize - x as isize) * d.dx() as isize;
+        let along_y = (self.goal_y as isize - y as isize) * d.dy() as isize;
+        if along_x > 0 && along_y > 0 {
+            let m = along_x.min(along_y) as usize;
+            if m <= reach {
+                // At step m the run crosses the goal's row or column: the only cell from which
+                // a straight run can see the goal.
+                let p = self.step(from, d, m);
+                let (horizontal, vertical) = components(d);
+                let sees_goal = if along_x == along_y {
+                    true // p is the goal
+                } else if along_y < along_x {
+                    self.straight(p, horizontal) == Some(self.goal)
+                } else {
+                    self.straight(p, vertical) == Some(self.goal)
+                };
+                if sees_goal || m == reach && distance > 0 {
+                    return Some(p);
+                }
+            }
+        }
+        (distance > 0).then(|| self.step(from, d, reach))
+    }
+}
+
 /// Steps from `from` to `to` along direction `d` (they lie on one line): the column
 /// difference for horizontal moves, the row difference for all others.
 fn steps_between(from: usize, to: usize, d: Direction, stride: usize) -> u32 {
@@ -222,10 +308,50 @@ fn steps_between(from: usize, to: usize, d: Direction, stride: usize) -> u32 {
     }
 }
 
-/// Runs JPS from `start` to `goal` (free on-map cells) with the octile heuristic.
+/// Runs JPS from `start` to `goal` (free on-map cells) with the octile heuristic, on the map's
+/// [`JumpTable`] when it has one and with online scans otherwise.
 pub(crate) fn jps(
     grid: &Grid,
     moves: &MoveTable,
+    start: Cell,
+    goal: Cell,
+    scratch: &mut Scratch,
+    stop: &Stop,
+    counts: &mut Counts,
+) -> Outcome {
+    let stride = grid.stride();
+    let goal_index = grid.padded_index(goal);
+    match grid.jump_table() {
+        Some(table) => {
+            let jumper = TableJumper {
+                table,
+                offsets: moves.offsets,
+                stride,
+                goal: goal_index,
+                goal_x: goal_index % stride,
+                goal_y: goal_index / stride,
+            };
+            search(grid, moves, &jumper, start, goal, scratch, stop, counts)
+        }
+        None => {
+            let jumper = Jumper {
+                grid,
+                moves,
+                stride,
+                goal: goal_index,
+                goal_transposed: grid.transposed_index(goal_index),
+            };
+            search(grid, moves, &jumper, start, goal, scratch, stop, counts)
+        }
+    }
+}
+
+/// The search loop, one copy per kind of [`Jumps`].
+#[allow(clippy::too_many_arguments)]
+fn search(
+    grid: &Grid,
+    moves: &MoveTable,
+    jumper: &impl Jumps,
     start: Cell,
     goal: Cell,
     scratch: &mut Scratch,
@@ -236,13 +362,6 @@ pub(crate) fn jps(
     let stride = grid.stride();
     let start_index = grid.padded_index(start);
     let goal_index = grid.padded_index(goal);
-    let jumper = Jumper {
-        grid,
-        moves,
-        stride,
-        goal: goal_index,
-        goal_transposed: grid.transposed_index(goal_index),
-    };
     let (goal_x, goal_y) = (goal_index % stride, goal_index / stride);
     let f_at = |g: Cost, p: usize| {
         Heuristic::Octile.f(
@@ -352,4 +471,61 @@ fn reconstruct(
     }
     path.reverse();
     path
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::random_map;
+
+    /// The table must give exactly the online jumps: every free cell, every direction, several
+    /// goals (on the cell's row, column and diagonals, and elsewhere), on random grids.
+    #[test]
+    fn table_jumps_equal_online_jumps() {
+        for seed in 0..60u64 {
+            let n = 5 + (seed % 30) as u32;
+            let mut grid = random_map(n, n + 3, 0.1 + (seed % 4) as f64 * 0.1, seed);
+            let online_grid = grid.clone();
+            grid.prepare_jump_table().unwrap();
+            let table = grid.jump_table().unwrap();
+            let moves = MoveTable::new(&grid, crate::search::Neighborhood::Eight);
+            let stride = grid.stride();
+            let free: Vec<usize> = (0..grid.padded_len())
+                .filter(|&i| grid.is_free_padded(i))
+                .collect();
+            for (k, &goal) in free.iter().enumerate().step_by(7) {
+                let online = Jumper {
+                    grid: &online_grid,
+                    moves: &moves,
+                    stride,
+                    goal,
+                    goal_transposed: grid.transposed_index(goal),
+                };
+                let tabled = TableJumper {
+                    table,
+                    offsets: moves.offsets,
+                    stride,
+                    goal,
+                    goal_x: goal % stride,
+                    goal_y: goal / stride,
+                };
+                for &from in free.iter().skip(k % 3).step_by(2) {
+                    for d in Direction::ALL {
+                        let (a, b) = if d.is_diagonal() {
+                            (online.diagonal(from, d), tabled.diagonal(from, d))
+                        } else {
+                            (online.straight(from, d), tabled.straight(from, d))
+                        };
+                        assert_eq!(
+                            a,
+                            b,
+                            "seed {seed}: from {:?} {d:?}, goal {:?}",
+                            grid.cell_at(from),
+                            grid.cell_at(goal)
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

@@ -9,6 +9,7 @@ mod cost;
 mod general;
 mod heuristic;
 mod jps;
+mod jump_table;
 mod moves;
 mod moves16;
 mod open_list;
@@ -22,6 +23,7 @@ pub use astar::Counts;
 pub use cost::Cost;
 pub use general::GeneralScratch;
 pub use heuristic::Heuristic;
+pub use jump_table::JumpTable;
 pub use moves::{Direction, MoveTable, Neighborhood};
 pub use moves16::{is_legal, toward_target, Move, MOVES};
 pub use options::{
