@@ -53,7 +53,8 @@ impl MapJson {
 /// What the service reports about a stored map.
 #[derive(Debug, Serialize, ToSchema)]
 #[schema(example = json!({"id": "3f2a9c0e5b7d1a42", "name": "demo", "width": 5, "height": 3,
-    "free_cells": 12, "blocked_cells": 3, "pinned": false}))]
+    "free_cells": 13, "blocked_cells": 2, "pinned": false, "memory_bytes": 692,
+    "jump_table_ms": 0.007}))]
 pub struct MapInfo {
     /// The map id: derived from the content for uploads (the same grid gets the same id on
     /// every replica), the file stem for maps preloaded from `--maps-dir`.
@@ -71,6 +72,13 @@ pub struct MapInfo {
     pub blocked_cells: u64,
     /// Whether the map is preloaded and never evicted from the cache.
     pub pinned: bool,
+    /// Bytes the map counts against the cache budget: the grid and its jump table.
+    pub memory_bytes: u64,
+    /// How long building the map's `jps` jump table took, in milliseconds, when the map was
+    /// stored. Absent for maps over 2048 × 2048 cells, which have none (`jps` then scans
+    /// online).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jump_table_ms: Option<f64>,
 }
 
 impl From<&StoredMap> for MapInfo {
@@ -83,6 +91,10 @@ impl From<&StoredMap> for MapInfo {
             free_cells: map.grid.free_cells(),
             blocked_cells: map.grid.blocked_cells(),
             pinned: map.pinned,
+            memory_bytes: map.memory_bytes() as u64,
+            jump_table_ms: map
+                .jump_table_build
+                .map(|t| (t.as_secs_f64() * 1e6).round() / 1e3),
         }
     }
 }
