@@ -1,4 +1,5 @@
-//! The command line: `gridplan [serve]`, `gridplan scen`, `gridplan maps`, `gridplan openapi`.
+//! The command line: `gridplan [serve]`, `gridplan scen`, `gridplan plan`, `gridplan paper`,
+//! `gridplan maps`, `gridplan loadtest`, `gridplan openapi`.
 //!
 //! Every `serve` flag can also be set through a `GRIDPLAN_*` environment variable, which is how
 //! a container is usually configured.
@@ -45,6 +46,8 @@ pub enum Command {
     Paper(PaperArgs),
     /// Write the sample maps (`maps/`) that the project generates.
     Maps(MapsArgs),
+    /// Load-test `POST /plan` on loopback: throughput, latency, errors, time outside the search.
+    Loadtest(LoadtestArgs),
     /// Print the OpenAPI document.
     Openapi,
 }
@@ -172,4 +175,52 @@ pub struct PaperArgs {
     /// Runs per configuration; the median search time is reported.
     #[arg(long, default_value_t = 101)]
     pub repetitions: usize,
+}
+
+/// Arguments of `gridplan loadtest`.
+#[derive(Debug, Clone, Args)]
+pub struct LoadtestArgs {
+    /// A running server to load, e.g. `http://127.0.0.1:8080`. Without it, `gridplan serve` is
+    /// started from this binary as a child process on a free loopback port and stopped at the end.
+    #[arg(long)]
+    pub url: Option<String>,
+    /// Concurrent connections, comma-separated; each level runs in turn
+    /// [default: 2,16,64; 256 with --overload].
+    #[arg(long, value_delimiter = ',')]
+    pub connections: Vec<usize>,
+    /// Seconds measured per level.
+    #[arg(long, default_value_t = 5.0)]
+    pub duration: f64,
+    /// Seconds of load before each level's measurement starts.
+    #[arg(long, default_value_t = 1.0)]
+    pub warmup: f64,
+    /// Overload instead: long corner-to-corner plans on a large map from many connections, far
+    /// more than the planning queue admits; only 503 `overloaded` may come back besides 2xx.
+    #[arg(long)]
+    pub overload: bool,
+    /// Side of the generated square map [default: 100; 1024 with --overload].
+    #[arg(long)]
+    pub map_size: Option<u32>,
+    /// Straight-line distance between start and goal, in cells (not with --overload).
+    #[arg(long, default_value_t = 20.0)]
+    pub distance: f64,
+    /// Start/goal pairs in the request pool [default: 1000; 32 with --overload].
+    #[arg(long)]
+    pub pairs: Option<usize>,
+    /// Seed of the map and the pairs.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Further `POST /plan` options for every request as a JSON object, e.g.
+    /// '{"algorithm": "jps"}'.
+    #[arg(long)]
+    pub options: Option<String>,
+    /// A flag for the server child, e.g. `--server-arg=--plan-queue=8`; repeatable.
+    #[arg(long = "server-arg", allow_hyphen_values = true)]
+    pub server_args: Vec<String>,
+    /// Keep the server child's log in this file (by default it is discarded at the end).
+    #[arg(long)]
+    pub server_log: Option<PathBuf>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
 }

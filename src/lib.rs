@@ -14,7 +14,8 @@
 //! - [`exec`]: the planning pool that runs searches off the async runtime.
 //! - [`http`]: the axum router, error mapping, wire types and the OpenAPI document.
 //! - [`server`]: binds the router to a listener with graceful shutdown.
-//! - [`config`]: the command line; [`cli`]: the `scen` and `maps` subcommands.
+//! - [`config`]: the command line; [`cli`]: the other subcommands (`scen`, `plan`, `paper`,
+//!   `maps`, and `loadtest`, the load generator for `POST /plan`).
 //!
 //! Data flows one way: `http -> exec -> maps / search / path -> grid`.
 

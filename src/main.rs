@@ -31,6 +31,11 @@ fn main() -> ExitCode {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => fail(&e),
         },
+        Some(Command::Loadtest(args)) => match gridplan::cli::run_loadtest(&args) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::from(1),
+            Err(e) => fail(&e),
+        },
         Some(Command::Openapi) => {
             print!("{}", gridplan::http::openapi::document_json());
             ExitCode::SUCCESS

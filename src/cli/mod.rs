@@ -1,9 +1,11 @@
-//! The non-server subcommands: `scen`, `plan`, `paper` and `maps`.
+//! The non-server subcommands: `scen`, `plan`, `paper`, `maps` and `loadtest`.
 
+mod loadtest;
 mod paper;
 mod plan;
 mod scen;
 
+pub use loadtest::run_loadtest;
 pub use paper::run_paper;
 pub use plan::run_plan;
 pub use scen::run_scen;
