@@ -10,10 +10,10 @@ use crate::search::{Plan, PlanError, Query, SearchStats};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
-use axum::http::{header, HeaderMap};
+use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use axum::routing::post;
-use axum::{Json, Router};
+use axum::Router;
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -214,7 +214,27 @@ pub async fn create_plan(
     if picture {
         return Ok(picture_response(&grid, &query, &plan));
     }
-    Ok(Json(PlanResponse::new(&query, plan, received)).into_response())
+    Ok(json_response(&PlanResponse::new(&query, plan, received)))
+}
+
+/// `response` as JSON, written into one buffer sized from the path lengths: axum's `Json`
+/// starts at 128 bytes and grows by doubling, three reallocations and copies for a typical plan.
+fn json_response(response: &PlanResponse) -> Response {
+    // About 20 bytes per `{"x":..,"y":..}`, 48 per float point, 320 for the stats.
+    let estimate = 320
+        + 20 * response.path.len()
+        + 20 * response.waypoints.as_ref().map_or(0, Vec::len)
+        + 48 * response.smoothed.as_ref().map_or(0, Vec::len);
+    let mut body = Vec::with_capacity(estimate);
+    serde_json::to_writer(&mut body, response).expect("plan responses serialise");
+    (
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
+        body,
+    )
+        .into_response()
 }
 
 /// Whether the client asked for a picture.
