@@ -115,9 +115,15 @@ pub fn router(state: AppState) -> Router {
             metrics::track,
         ))
         .layer(
+            // The per-request line is DEBUG: at thousands of plans a second an INFO access log
+            // costs more CPU than the search (formatting plus a write per request) and floods
+            // the log; `/metrics` counts every answer instead. Server errors are still logged
+            // at ERROR by the failure hook, and `RUST_LOG=info,tower_http=debug` brings the access
+            // log back.
             TraceLayer::new_for_http()
                 .make_span_with(request_id::make_span)
-                .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
+                .on_response(DefaultOnResponse::new().level(tracing::Level::DEBUG))
+                .on_failure(request_id::log_failure),
         )
         .layer(PropagateRequestIdLayer::new(request_id::HEADER))
         .layer(SetRequestIdLayer::new(

@@ -1,9 +1,12 @@
 //! Request ids: taken from `x-request-id` when the client sends one, generated otherwise, put on
-//! the request's tracing span and echoed back in the response.
+//! the request's tracing span and echoed back in the response; and what the span logs when a
+//! request fails.
 
-use axum::http::{HeaderName, Request};
+use axum::http::{HeaderName, Request, StatusCode};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
+use tower_http::classify::ServerErrorsFailureClass;
 use tower_http::request_id::{MakeRequestId, RequestId};
 use tracing::Span;
 
@@ -42,6 +45,12 @@ impl MakeRequestId for MakeId {
 }
 
 /// The span of one request.
+///
+/// At INFO, so that whatever is logged while a request is served — a server error, a worker
+/// panic, an upload or an eviction — carries its request id, method and path. That costs about
+/// 8% of a small plan's instructions (the log formatter renders the fields when the span opens);
+/// where throughput matters more than those ids, `RUST_LOG=info,gridplan::http::request_id=warn`
+/// turns the span off and leaves the error lines on.
 pub fn make_span<B>(request: &Request<B>) -> Span {
     let id = request
         .headers()
@@ -49,4 +58,20 @@ pub fn make_span<B>(request: &Request<B>) -> Span {
         .and_then(|v| v.to_str().ok())
         .unwrap_or("-");
     tracing::info_span!("request", request_id = %id, method = %request.method(), path = %request.uri().path())
+}
+
+/// Logs a server error (5xx, or a failed response body) at ERROR, inside the request's span.
+///
+/// Except 503: shedding (`overloaded`, `shutting_down`) is the designed answer to more load than
+/// the planners can take, and `gridplan_rejections_total` counts it. An ERROR line per refused
+/// request would flood the log and cost CPU exactly when there is none to spare, so those go to
+/// DEBUG.
+pub fn log_failure(failure: ServerErrorsFailureClass, latency: Duration, _span: &Span) {
+    let latency_ms = latency.as_secs_f64() * 1e3;
+    match failure {
+        ServerErrorsFailureClass::StatusCode(StatusCode::SERVICE_UNAVAILABLE) => {
+            tracing::debug!(status = 503, latency_ms, "request shed");
+        }
+        failure => tracing::error!(classification = %failure, latency_ms, "response failed"),
+    }
 }
