@@ -63,7 +63,8 @@ pub async fn run(
         tracing::info!("shutting down: refusing new requests, finishing those in flight");
         gate.begin_shutdown();
     };
-    axum::serve(listener, router(state))
+    let app = axum::ServiceExt::<axum::extract::Request>::into_make_service(router(state));
+    axum::serve(listener, app)
         .with_graceful_shutdown(stop)
         .await?;
     let failure = failed_rx.borrow_and_update().clone();

@@ -11,10 +11,9 @@ mod common;
 
 use axum::body::{Body, Bytes};
 use axum::http::{header, HeaderMap, Method, Request, StatusCode};
-use axum::Router;
 use common::*;
 use gridplan::config::ServeConfig;
-use gridplan::http::{router, AppState};
+use gridplan::http::{router, AppService, AppState};
 use http_body_util::BodyExt;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -81,7 +80,7 @@ impl Reply {
 /// A router on fresh state.
 struct Api {
     state: AppState,
-    app: Router,
+    app: AppService,
 }
 
 impl Api {

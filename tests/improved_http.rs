@@ -4,12 +4,12 @@
 use axum::body::Body;
 use axum::http::{header, Request, StatusCode};
 use gridplan::config::ServeConfig;
-use gridplan::http::{router, AppState};
+use gridplan::http::{router, AppService, AppState};
 use http_body_util::BodyExt;
 use serde_json::{json, Value};
 use tower::ServiceExt;
 
-fn app() -> (AppState, axum::Router) {
+fn app() -> (AppState, AppService) {
     let state = AppState::new(ServeConfig {
         max_concurrent_plans: Some(1),
         ..ServeConfig::default()
@@ -18,7 +18,7 @@ fn app() -> (AppState, axum::Router) {
     (state.clone(), router(state))
 }
 
-async fn post_plan(app: &axum::Router, uri: &str, body: Value) -> (StatusCode, String, Vec<u8>) {
+async fn post_plan(app: &AppService, uri: &str, body: Value) -> (StatusCode, String, Vec<u8>) {
     let response = app
         .clone()
         .oneshot(

@@ -6,9 +6,8 @@
 use super::error::ErrorCode;
 use super::AppState;
 use crate::search::SearchStats;
-use axum::extract::{MatchedPath, Request, State};
-use axum::http::header;
-use axum::middleware::Next;
+use axum::extract::State;
+use axum::http::{header, Method};
 use axum::response::{IntoResponse, Response};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -26,6 +25,15 @@ struct Histogram {
     sum: f64,
 }
 
+/// The answers to one route, method and status.
+#[derive(Debug)]
+struct RequestCount {
+    route: String,
+    method: Method,
+    status: u16,
+    n: u64,
+}
+
 #[derive(Debug, Default)]
 struct Searches {
     latency: Histogram,
@@ -35,7 +43,9 @@ struct Searches {
 /// The service's counters.
 #[derive(Debug, Default)]
 pub struct Metrics {
-    requests: Mutex<BTreeMap<(String, String, u16), u64>>,
+    /// Answers by route, method and status: a short list searched in place, so counting
+    /// allocates only the first time a combination is seen.
+    requests: Mutex<Vec<RequestCount>>,
     searches: Mutex<BTreeMap<&'static str, Searches>>,
     errors: Mutex<BTreeMap<&'static str, u64>>,
 }
@@ -61,12 +71,27 @@ impl Metrics {
         entry.expanded += stats.counts.expanded;
     }
 
-    fn observe_request(&self, route: &str, method: &str, status: u16, error: Option<&'static str>) {
-        *lock(&self.requests)
-            .entry((route.to_string(), method.to_string(), status))
-            .or_default() += 1;
-        if let Some(code) = error {
-            *lock(&self.errors).entry(code).or_default() += 1;
+    /// Counts one answer to `method` on `route` (the matched path, or `unmatched`), by status
+    /// and, for errors, by code.
+    pub fn count(&self, route: &str, method: &Method, response: &Response) {
+        let status = response.status().as_u16();
+        {
+            let mut counts = lock(&self.requests);
+            match counts
+                .iter_mut()
+                .find(|c| c.status == status && c.method == method && c.route == route)
+            {
+                Some(c) => c.n += 1,
+                None => counts.push(RequestCount {
+                    route: route.to_string(),
+                    method: method.clone(),
+                    status,
+                    n: 1,
+                }),
+            }
+        }
+        if let Some(code) = response.extensions().get::<ErrorCode>() {
+            *lock(&self.errors).entry(code.0).or_default() += 1;
         }
     }
 
@@ -74,12 +99,17 @@ impl Metrics {
     fn render(&self, maps: usize, bytes: usize, in_flight: usize) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "# HELP gridplan_http_requests_total HTTP requests by route, method and status.\n# TYPE gridplan_http_requests_total counter");
-        for ((route, method, status), n) in lock(&self.requests).iter() {
+        let counts = lock(&self.requests);
+        let mut rows: Vec<&RequestCount> = counts.iter().collect();
+        rows.sort_unstable_by_key(|c| (c.route.as_str(), c.method.as_str(), c.status));
+        for c in rows {
             let _ = writeln!(
                 out,
-                "gridplan_http_requests_total{{route=\"{route}\",method=\"{method}\",status=\"{status}\"}} {n}"
+                "gridplan_http_requests_total{{route=\"{}\",method=\"{}\",status=\"{}\"}} {}",
+                c.route, c.method, c.status, c.n
             );
         }
+        drop(counts);
         let _ = writeln!(out, "# HELP gridplan_errors_total Error answers by code.\n# TYPE gridplan_errors_total counter");
         for (code, n) in lock(&self.errors).iter() {
             let _ = writeln!(out, "gridplan_errors_total{{code=\"{code}\"}} {n}");
@@ -128,22 +158,6 @@ impl Metrics {
         let _ = writeln!(out, "# HELP gridplan_plans_in_flight Plans running or queued.\n# TYPE gridplan_plans_in_flight gauge\ngridplan_plans_in_flight {in_flight}");
         out
     }
-}
-
-/// Middleware: counts every request by matched route, method and status.
-pub async fn track(State(state): State<AppState>, request: Request, next: Next) -> Response {
-    let route = request
-        .extensions()
-        .get::<MatchedPath>()
-        .map_or("unmatched", |p| p.as_str())
-        .to_string();
-    let method = request.method().to_string();
-    let response = next.run(request).await;
-    let error = response.extensions().get::<ErrorCode>().map(|c| c.0);
-    state
-        .metrics
-        .observe_request(&route, &method, response.status().as_u16(), error);
-    response
 }
 
 /// Prometheus metrics in text format.
