@@ -133,15 +133,28 @@ pub async fn create_map(
 ) -> Result<(StatusCode, Json<MapInfo>), ApiError> {
     let body = read_body(body, state.config.max_body_bytes)?;
     let limits = state.limits();
-    let (grid, name) = match body_kind(&headers, &body)? {
-        BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
-        BodyKind::Text => {
-            let text = std::str::from_utf8(&body)
-                .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
-            (parse_movingai(text, &limits)?, None)
-        }
-    };
-    let (map, inserted) = state.store.insert(grid, None, name, false)?;
+    let kind = body_kind(&headers, &body)?;
+    // Parsing and building the jump table take O(cells): up to a few hundred milliseconds for
+    // the largest maps, which must not stall an async worker thread.
+    let store = state.store.clone();
+    let span = tracing::Span::current();
+    let stored = tokio::task::spawn_blocking(move || {
+        span.in_scope(|| -> Result<_, ApiError> {
+            let (grid, name) = match kind {
+                BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
+                BodyKind::Text => {
+                    let text = std::str::from_utf8(&body).map_err(|_| {
+                        ApiError::InvalidRequest("the map text is not UTF-8".into())
+                    })?;
+                    (parse_movingai(text, &limits)?, None)
+                }
+            };
+            Ok(store.insert(grid, None, name, false)?)
+        })
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("the map upload task failed: {e}")))?;
+    let (map, inserted) = stored?;
     let status = match inserted {
         Inserted::Created => StatusCode::CREATED,
         Inserted::Existing => StatusCode::OK,
