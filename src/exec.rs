@@ -1,4 +1,6 @@
-//! The planning pool: a fixed set of worker threads that run searches off the async runtime.
+//! Work off the async runtime: the planning pool, a fixed set of worker threads that run
+//! searches, and [`run_blocking`] for the other CPU-heavy jobs (parsing uploads, building jump
+//! tables and inflated maps, the start-up preload).
 //!
 //! Each worker owns one [`Scratch`], so after warm-up a query allocates no per-cell memory, and
 //! memory is bounded by the number of workers rather than by how many blocking threads tokio
@@ -16,8 +18,7 @@
 //! spinning before sleeping (as channels do) was tried and did not pay on two cores, where the
 //! spin takes the CPU the async threads need.
 
-use crate::grid::Grid;
-use crate::search::{plan, Plan, PlanError, Query, Scratch, Stop};
+use crate::search::{plan, Plan, PlanError, PreparedMap, Query, Scratch, Stop};
 use std::collections::VecDeque;
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -27,7 +28,7 @@ use tokio::sync::oneshot;
 use tracing::Span;
 
 struct Job {
-    grid: Arc<Grid>,
+    map: Arc<PreparedMap>,
     query: Query,
     stop: Stop,
     span: Span,
@@ -40,8 +41,9 @@ pub enum ExecError {
     /// Every worker is busy and the queue is full.
     #[error("all planning workers are busy and the queue is full")]
     Overloaded,
-    /// The search panicked; the worker recovered, the request cannot.
-    #[error("the planning worker failed")]
+    /// The search (or a [`run_blocking`] job) panicked; the worker recovered, the request
+    /// cannot.
+    #[error("the worker running the job failed")]
     WorkerFailed,
 }
 
@@ -166,14 +168,14 @@ impl PlanPool {
     /// client went away) sets the cancel flag, so the worker frees up within a millisecond.
     pub async fn run(
         &self,
-        grid: Arc<Grid>,
+        map: Arc<PreparedMap>,
         query: Query,
         deadline: Instant,
     ) -> Result<Result<Plan, PlanError>, ExecError> {
         let cancel = Arc::new(AtomicBool::new(false));
         let (reply, answer) = oneshot::channel();
         let job = Job {
-            grid,
+            map,
             query,
             stop: Stop::new(Some(deadline), Some(cancel.clone())),
             span: Span::current(),
@@ -190,6 +192,21 @@ impl PlanPool {
     }
 }
 
+/// Runs blocking work on tokio's blocking threads, inside the caller's tracing span.
+///
+/// For CPU-heavy jobs other than searches — parsing an upload or an inline map, building a
+/// jump table or an inflated map, the start-up preload — which would stall an async worker
+/// thread for as long as they run. A panic in `work` comes back as
+/// [`ExecError::WorkerFailed`].
+pub async fn run_blocking<T: Send + 'static>(
+    work: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, ExecError> {
+    let span = Span::current();
+    tokio::task::spawn_blocking(move || span.in_scope(work))
+        .await
+        .map_err(|_| ExecError::WorkerFailed)
+}
+
 /// Sets the cancel flag when dropped: on completion that is harmless, on an abandoned request
 /// it stops the search.
 struct CancelOnDrop(Arc<AtomicBool>);
@@ -204,7 +221,7 @@ fn worker(queue: &Queue, in_flight: &AtomicUsize) {
     let mut scratch = Scratch::default();
     while let Some(job) = queue.pop() {
         let Job {
-            grid,
+            map,
             query,
             stop,
             span,
@@ -212,7 +229,7 @@ fn worker(queue: &Queue, in_flight: &AtomicUsize) {
         } = job;
         let result = span.in_scope(|| {
             std::panic::catch_unwind(AssertUnwindSafe(|| {
-                plan(&grid, &query, &mut scratch, &stop)
+                plan(&*map, &query, &mut scratch, &stop)
             }))
         });
         in_flight.fetch_sub(1, Ordering::Relaxed);

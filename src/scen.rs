@@ -4,8 +4,8 @@
 //! tab-separated fields: bucket, map file, map width, map height, start x, start y, goal x,
 //! goal y, and the optimal path length (8-connected, √2 diagonals, no corner cutting).
 
-use crate::grid::{Cell, Grid};
-use crate::search::{plan, Query, Scratch, Stop};
+use crate::grid::Cell;
+use crate::search::{plan, MapView, Query, Scratch, Stop};
 use std::time::Duration;
 
 /// One problem of a scenario file.
@@ -99,7 +99,12 @@ pub struct RunSummary {
 /// Runs every scenario with the settings of `template` (its start and goal are replaced).
 ///
 /// Only the planner is timed: parsing and setup are outside `search_time`.
-pub fn run_scenarios(grid: &Grid, scenarios: &[Scenario], template: &Query) -> RunSummary {
+pub fn run_scenarios<'a>(
+    map: impl Into<MapView<'a>>,
+    scenarios: &[Scenario],
+    template: &Query,
+) -> RunSummary {
+    let map = map.into();
     let mut scratch = Scratch::default();
     let (mut ratio_sum, mut ratio_count) = (0.0, 0usize);
     let mut times = Vec::with_capacity(scenarios.len());
@@ -113,7 +118,7 @@ pub fn run_scenarios(grid: &Grid, scenarios: &[Scenario], template: &Query) -> R
             goal: s.goal,
             ..template.clone()
         };
-        let (cost, stats) = match plan(grid, &query, &mut scratch, &Stop::never()) {
+        let (cost, stats) = match plan(map, &query, &mut scratch, &Stop::never()) {
             Ok(p) => (Some(p.cost), p.stats),
             Err(crate::search::PlanError::NoPath(stats)) => (None, stats),
             Err(e) => {

@@ -1,6 +1,7 @@
 //! Running the service: logging, preloading maps, serving with graceful shutdown.
 
 use crate::config::{LogFormat, ServeConfig};
+use crate::exec::run_blocking;
 use crate::http::{router, AppState};
 use crate::maps::load_dir;
 use std::future::Future;
@@ -37,15 +38,22 @@ pub async fn run(
 ) -> std::io::Result<()> {
     let (preload_failed_tx, preload_failed) = tokio::sync::oneshot::channel::<String>();
     let preload_state = state.clone();
-    tokio::task::spawn_blocking(move || {
+    tokio::spawn(async move {
         let dir = preload_state.config.maps_dir.clone();
-        match load_dir(&preload_state.store, &dir, &preload_state.limits()) {
-            Ok(ids) => {
+        let store = preload_state.store.clone();
+        let limits = preload_state.limits();
+        let folder = dir.clone();
+        let loaded = run_blocking(move || load_dir(&store, &folder, &limits)).await;
+        match loaded {
+            Ok(Ok(ids)) => {
                 tracing::info!(count = ids.len(), dir = %dir.display(), "preloaded maps; ready");
                 preload_state.set_ready();
             }
-            Err(e) => {
+            Ok(Err(e)) => {
                 let _ = preload_failed_tx.send(e.to_string());
+            }
+            Err(e) => {
+                let _ = preload_failed_tx.send(format!("preloading {}: {e}", dir.display()));
             }
         }
     });

@@ -5,7 +5,7 @@
 use gridplan::grid::{parse_movingai, random_map, Cell, Grid, MapLimits};
 use gridplan::path::check_path;
 use gridplan::scen::{parse_scen, run_scenarios};
-use gridplan::search::{plan, Algorithm, Neighborhood, Query, Scratch, Stop};
+use gridplan::search::{plan, Algorithm, MapView, Neighborhood, PreparedMap, Query, Scratch, Stop};
 
 fn jps(start: Cell, goal: Cell) -> Query {
     Query {
@@ -21,8 +21,8 @@ fn jps_matches_astar_on_random_grids() {
     for seed in 0..4000u64 {
         let n = 3 + (seed % 40) as u32;
         let grid = random_map(n, n, 0.1 + (seed % 5) as f64 * 0.08, seed);
-        let mut tabled = grid.clone();
-        assert!(tabled.prepare_jump_table().is_some());
+        let tabled = PreparedMap::new(grid.clone());
+        assert!(tabled.jump_table().is_some());
         let corners = [
             (0, 0),
             (n - 1, n - 1),
@@ -38,8 +38,8 @@ fn jps_matches_astar_on_random_grids() {
             }
             let expected =
                 plan(&grid, &Query::new(start, goal), &mut a, &Stop::never()).map(|p| p.cost);
-            for grid in [&grid, &tabled] {
-                let got = plan(grid, &jps(start, goal), &mut b, &Stop::never());
+            for map in [MapView::from(&grid), MapView::from(&tabled)] {
+                let got = plan(map, &jps(start, goal), &mut b, &Stop::never());
                 match (&expected, &got) {
                     (Ok(cost), Ok(p)) => {
                         assert!(
@@ -47,7 +47,7 @@ fn jps_matches_astar_on_random_grids() {
                             "seed {seed}: A* {cost}, JPS {}",
                             p.cost
                         );
-                        check_path(grid, &p.path, start, goal, Neighborhood::Eight)
+                        check_path(map.grid, &p.path, start, goal, Neighborhood::Eight)
                             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
                         assert!(p.optimal);
                         compared += 1;
@@ -111,11 +111,11 @@ fn jps_matches_the_published_optimal_lengths() {
         "8room_000",
     ] {
         let (grid, scenarios) = movingai(name);
-        let mut tabled = grid.clone();
-        assert!(tabled.prepare_jump_table().is_some(), "{name} gets a table");
+        let tabled = PreparedMap::new(grid.clone());
+        assert!(tabled.jump_table().is_some(), "{name} gets a table");
         let sample: Vec<_> = scenarios.iter().step_by(20).cloned().collect();
-        for grid in [&grid, &tabled] {
-            let summary = run_scenarios(grid, &sample, &jps(Cell::new(0, 0), Cell::new(0, 0)));
+        for map in [MapView::from(&grid), MapView::from(&tabled)] {
+            let summary = run_scenarios(map, &sample, &jps(Cell::new(0, 0), Cell::new(0, 0)));
             assert_eq!(
                 summary.mismatches, 0,
                 "{name}: {:?}",
@@ -124,13 +124,13 @@ fn jps_matches_the_published_optimal_lengths() {
             // Every path of a smaller sample is legal move by move.
             for s in sample.iter().step_by(10) {
                 let p = plan(
-                    grid,
+                    map,
                     &jps(s.start, s.goal),
                     &mut Scratch::default(),
                     &Stop::never(),
                 )
                 .unwrap();
-                check_path(grid, &p.path, s.start, s.goal, Neighborhood::Eight).unwrap();
+                check_path(map.grid, &p.path, s.start, s.goal, Neighborhood::Eight).unwrap();
             }
         }
     }

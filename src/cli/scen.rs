@@ -3,6 +3,7 @@
 use crate::config::ScenArgs;
 use crate::grid::{parse_movingai, MapLimits};
 use crate::scen::{parse_scen, run_scenarios};
+use crate::search::PreparedMap;
 use std::path::Path;
 
 /// Runs every scenario of `args.file` and prints a summary; with `--json` the last stdout line
@@ -39,14 +40,15 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
     let limits = MapLimits {
         max_cells: u64::MAX,
     };
-    let mut grid = parse_movingai(&read(&map_path)?, &limits)
+    let grid = parse_movingai(&read(&map_path)?, &limits)
         .map_err(|e| format!("{}: {e}", map_path.display()))?;
-    let jump_table = if args.no_jump_table {
-        None
+    let map = if args.no_jump_table {
+        PreparedMap::plain(grid)
     } else {
-        grid.prepare_jump_table()
+        PreparedMap::new(grid)
     };
-    let jump_table_ms = jump_table.map(|t| t.as_secs_f64() * 1e3);
+    let jump_table_ms = map.jump_table_build_time().map(|t| t.as_secs_f64() * 1e3);
+    let grid = map.grid();
     if let Some(s) = scenarios
         .iter()
         .find(|s| s.width != grid.width() || s.height != grid.height())
@@ -60,7 +62,7 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
             grid.height()
         ));
     }
-    let summary = run_scenarios(&grid, &scenarios, &template);
+    let summary = run_scenarios(&map, &scenarios, &template);
     // A planner that does not promise optimal paths is measured, not judged: its mismatches
     // are expected, and the mean cost ratio says how far off it is.
     let judged = template.is_optimal();

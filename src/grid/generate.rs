@@ -75,11 +75,29 @@ pub fn random_map(width: u32, height: u32, density: f64, seed: u64) -> Grid {
     }
 }
 
-/// Whether `goal` is reachable from `start` by legal 8-neighbour moves.
+/// Whether `goal` is reachable from `start` by legal 8-neighbour moves, by a flood fill.
+///
+/// Without corner cutting a diagonal step needs both orthogonal cells free, so it never joins
+/// cells that two straight steps could not: 8-connectivity is 4-connectivity here, and the fill
+/// needs only the four straight neighbours.
 fn connected(grid: &Grid, start: Cell, goal: Cell) -> bool {
-    let mut scratch = crate::search::Scratch::default();
-    let query = crate::search::Query::new(start, goal);
-    crate::search::plan(grid, &query, &mut scratch, &crate::search::Stop::never()).is_ok()
+    let mut seen = vec![false; grid.padded_len()];
+    let (stride, goal) = (grid.stride(), grid.padded_index(goal));
+    let mut stack = vec![grid.padded_index(start)];
+    seen[stack[0]] = true;
+    while let Some(p) = stack.pop() {
+        if p == goal {
+            return true;
+        }
+        // The blocked border keeps every neighbour index inside the grid.
+        for q in [p - stride, p + 1, p + stride, p - 1] {
+            if !seen[q] && grid.is_free_padded(q) {
+                seen[q] = true;
+                stack.push(q);
+            }
+        }
+    }
+    false
 }
 
 /// A 120 × 80 warehouse: an outer wall with two doors, a loading dock, and blocks of shelving

@@ -16,7 +16,6 @@ pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::inflate;
 pub use parse::{parse_cells, parse_movingai, parse_rows, MapError, MapLimits};
 
-use crate::search::JumpTable;
 use sha2::{Digest, Sha256};
 
 /// A cell of the grid: `x` is the column, `y` the row (row 0 is the first text row).
@@ -52,12 +51,9 @@ pub struct Grid {
     /// that Jump Point Search scans vertical runs 64 cells at a time too. Another bit per cell.
     columns: Vec<u64>,
     free_cells: u64,
-    /// The optional per-map jump table of [`jps`](crate::search), built by
-    /// [`Grid::prepare_jump_table`]; dropped by any change to the cells.
-    jumps: Option<Box<JumpTable>>,
 }
 
-/// Grids are equal when their cells are; a jump table is derived data.
+/// Grids are equal when their cells are (the column copy and the count follow from them).
 impl PartialEq for Grid {
     fn eq(&self, other: &Self) -> bool {
         self.width == other.width && self.height == other.height && self.bits == other.bits
@@ -72,7 +68,6 @@ impl std::fmt::Debug for Grid {
             .field("width", &self.width)
             .field("height", &self.height)
             .field("free_cells", &self.free_cells)
-            .field("jump_table", &self.jumps.is_some())
             .finish()
     }
 }
@@ -94,7 +89,6 @@ impl Grid {
             bits: vec![0; padded / 64 + 2],
             columns: vec![0; padded / 64 + 2],
             free_cells: 0,
-            jumps: None,
         }
     }
 
@@ -146,7 +140,6 @@ impl Grid {
     /// # Panics
     /// If the cell is off the map.
     pub fn set_free(&mut self, x: u32, y: u32, free: bool) {
-        self.jumps = None;
         assert!(
             x < self.width && y < self.height,
             "cell ({x}, {y}) is off the map"
@@ -259,7 +252,7 @@ impl Grid {
     }
 
     /// Which of the eight neighbours of an on-map padded cell are free, one bit per
-    /// [`Direction`](crate::search::Direction) in its declared order (N, E, S, W, NE, SE, SW, NW).
+    /// direction in the planners' order (N, E, S, W, NE, SE, SW, NW).
     ///
     /// Reading the 3 × 3 block as three bit triples is what makes expansion cheap: one call gives
     /// everything the move rules need.
@@ -279,25 +272,9 @@ impl Grid {
             | bit(top, 0) << 7
     }
 
-    /// Bytes of memory this grid holds, for the map store's budget (its jump table included).
+    /// Bytes of memory this grid holds, for the map store's budget.
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Self>()
-            + (self.bits.len() + self.columns.len()) * 8
-            + self.jumps.as_ref().map_or(0, |t| t.memory_bytes())
-    }
-
-    /// Builds the jump table that speeds up `jps` (see [`JumpTable`]), unless the map is too
-    /// large for one. Returns the time it took, or `None` when no table was built.
-    pub fn prepare_jump_table(&mut self) -> Option<std::time::Duration> {
-        let started = std::time::Instant::now();
-        self.jumps = JumpTable::build(self).map(Box::new);
-        self.jumps.as_ref().map(|_| started.elapsed())
-    }
-
-    /// The jump table, if one was built.
-    #[inline]
-    pub fn jump_table(&self) -> Option<&JumpTable> {
-        self.jumps.as_deref()
+        std::mem::size_of::<Self>() + (self.bits.len() + self.columns.len()) * 8
     }
 
     /// A content-derived identifier: the same grid gives the same id on every replica and

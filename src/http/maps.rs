@@ -3,6 +3,7 @@
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
 use super::AppState;
+use crate::exec::run_blocking;
 use crate::grid::{parse_cells, parse_movingai, parse_rows, Grid, MapLimits};
 use crate::maps::{Inserted, StoredMap};
 use axum::body::Bytes;
@@ -83,17 +84,19 @@ pub struct MapInfo {
 
 impl From<&StoredMap> for MapInfo {
     fn from(map: &StoredMap) -> Self {
+        let grid = map.prepared.grid();
         Self {
             id: map.id.clone(),
             name: map.name.clone(),
-            width: map.grid.width(),
-            height: map.grid.height(),
-            free_cells: map.grid.free_cells(),
-            blocked_cells: map.grid.blocked_cells(),
+            width: grid.width(),
+            height: grid.height(),
+            free_cells: grid.free_cells(),
+            blocked_cells: grid.blocked_cells(),
             pinned: map.pinned,
             memory_bytes: map.memory_bytes() as u64,
             jump_table_ms: map
-                .jump_table_build
+                .prepared
+                .jump_table_build_time()
                 .map(|t| (t.as_secs_f64() * 1e6).round() / 1e3),
         }
     }
@@ -137,29 +140,24 @@ pub async fn create_map(
     // Parsing and building the jump table take O(cells): up to a few hundred milliseconds for
     // the largest maps, which must not stall an async worker thread.
     let store = state.store.clone();
-    let span = tracing::Span::current();
-    let stored = tokio::task::spawn_blocking(move || {
-        span.in_scope(|| -> Result<_, ApiError> {
-            let (grid, name) = match kind {
-                BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
-                BodyKind::Text => {
-                    let text = std::str::from_utf8(&body).map_err(|_| {
-                        ApiError::InvalidRequest("the map text is not UTF-8".into())
-                    })?;
-                    (parse_movingai(text, &limits)?, None)
-                }
-            };
-            Ok(store.insert(grid, None, name, false)?)
-        })
+    let (map, inserted) = run_blocking(move || -> Result<_, ApiError> {
+        let (grid, name) = match kind {
+            BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
+            BodyKind::Text => {
+                let text = std::str::from_utf8(&body)
+                    .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
+                (parse_movingai(text, &limits)?, None)
+            }
+        };
+        Ok(store.insert(grid, None, name, false)?)
     })
-    .await
-    .map_err(|e| ApiError::Internal(format!("the map upload task failed: {e}")))?;
-    let (map, inserted) = stored?;
+    .await??;
     let status = match inserted {
         Inserted::Created => StatusCode::CREATED,
         Inserted::Existing => StatusCode::OK,
     };
-    tracing::info!(map_id = %map.id, width = map.grid.width(), height = map.grid.height(), ?inserted, "map uploaded");
+    let grid = map.prepared.grid();
+    tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), ?inserted, "map uploaded");
     Ok((status, Json(MapInfo::from(&*map))))
 }
 

@@ -5,8 +5,10 @@ use super::error::{ApiError, ErrorBody};
 pub use super::plan_request::{CreatePlanRequest, Point};
 use super::AppState;
 use crate::draw::plan_svg;
-use crate::grid::{inflate, Grid};
-use crate::search::{Plan, PlanError, Query, SearchStats};
+use crate::exec::run_blocking;
+use crate::grid::Grid;
+use crate::maps::{Resolved, Variant};
+use crate::search::{Plan, PlanError, PreparedMap, Query, SearchStats};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
@@ -197,10 +199,10 @@ pub async fn create_plan(
         &request,
         Duration::from_millis(state.config.plan_timeout_ms),
     )?;
-    let grid = resolve_map(&state, &mut request).await?;
+    let map = resolve_map(&state, &mut request).await?;
     let result = state
         .pool
-        .run(grid.clone(), query.clone(), received + timeout)
+        .run(map.clone(), query.clone(), received + timeout)
         .await?;
     let stats = match &result {
         Ok(plan) => Some(plan.stats),
@@ -212,7 +214,7 @@ pub async fn create_plan(
     }
     let plan = result?;
     if picture {
-        return Ok(picture_response(&grid, &query, &plan));
+        return Ok(picture_response(map.grid(), &query, &plan));
     }
     Ok(json_response(&PlanResponse::new(&query, plan, received)))
 }
@@ -266,51 +268,38 @@ fn picture_response(grid: &Grid, query: &Query, plan: &Plan) -> Response {
     ([(header::CONTENT_TYPE, "image/svg+xml")], image).into_response()
 }
 
-/// The grid the request names — a stored map or its inline one — grown by `inflate`.
+/// The map the request names — a stored map or its inline one — in the variant it asks for.
+///
+/// A stored map's variants are cached by the store; an inline map is parsed (and inflated) on
+/// the blocking threads, since either can take hundreds of milliseconds on a large map.
 async fn resolve_map(
     state: &AppState,
     request: &mut CreatePlanRequest,
-) -> Result<Arc<Grid>, ApiError> {
+) -> Result<Arc<PreparedMap>, ApiError> {
     let radius = request.inflate.unwrap_or(0);
     if radius > MAX_INFLATE {
         return Err(ApiError::InvalidRequest(format!(
             "inflate must be at most {MAX_INFLATE} cells, got {radius}"
         )));
     }
-    let grid = match (request.map_id.take(), request.map.take()) {
-        (Some(id), None) => {
-            let map = state.store.get(&id).ok_or(ApiError::MapNotFound(id))?;
-            if radius == 0 {
-                return Ok(map.grid.clone());
-            }
-            if let Some(grid) = state.store.inflated(&map.id, radius) {
-                return Ok(grid);
-            }
-            let source = map.grid.clone();
-            let grown = Arc::new(run_blocking(move || inflate(&source, radius)).await?);
-            state.store.insert_inflated(&map.id, radius, grown.clone());
-            return Ok(grown);
+    let variant = Variant { inflate: radius };
+    match (request.map_id.take(), request.map.take()) {
+        (Some(id), None) => match state.store.resolve(&id, variant) {
+            None => Err(ApiError::MapNotFound(id)),
+            Some(Resolved::Ready(map)) => Ok(map),
+            Some(Resolved::Pending(pending)) => Ok(run_blocking(move || pending.build()).await?),
+        },
+        (None, Some(map)) => {
+            let limits = state.limits();
+            let (grid, _) = run_blocking(move || map.into_grid(&limits)).await??;
+            Ok(Arc::new(if variant.is_base() {
+                PreparedMap::plain(grid)
+            } else {
+                run_blocking(move || variant.build(&grid)).await?
+            }))
         }
-        (None, Some(map)) => map.into_grid(&state.limits())?.0,
-        _ => {
-            return Err(ApiError::InvalidRequest(
-                "give exactly one of `map_id` or `map`".into(),
-            ))
-        }
-    };
-    if radius == 0 {
-        return Ok(Arc::new(grid));
+        _ => Err(ApiError::InvalidRequest(
+            "give exactly one of `map_id` or `map`".into(),
+        )),
     }
-    Ok(Arc::new(
-        run_blocking(move || inflate(&grid, radius)).await?,
-    ))
-}
-
-/// Runs CPU-heavy map work (inflation) off the async threads.
-async fn run_blocking<T: Send + 'static>(
-    work: impl FnOnce() -> T + Send + 'static,
-) -> Result<T, ApiError> {
-    tokio::task::spawn_blocking(work)
-        .await
-        .map_err(|e| ApiError::Internal(format!("blocking task failed: {e}")))
 }

@@ -1,20 +1,26 @@
-//! The map store: map id → `Arc` of a grid, a cache bounded in bytes.
+//! The map store: map id → `Arc` of a prepared map, a cache bounded in bytes.
 //!
 //! Uploaded maps are evicted least recently used first once the budget is exceeded; maps loaded
-//! from `--maps-dir` at start-up are pinned and never evicted. The lock is a std `Mutex` held only
-//! for map bookkeeping, never across a search: a plan clones the `Arc` and lets go, so eviction or
-//! deletion cannot break a plan in flight, and reading the store never waits on one.
+//! from `--maps-dir` at start-up are pinned and never evicted. The store also owns the cache of
+//! [`Variant`]s (inflated copies): derived data, counted in the same budget and evicted like
+//! uploads — even those of pinned maps, since they can always be rebuilt.
+//!
+//! The lock is a std `Mutex` held only for bookkeeping, never across a search or a build: a
+//! plan clones the `Arc` and lets go, so eviction or deletion cannot break a plan in flight, and
+//! reading the store never waits on one.
 
 mod preload;
+mod variant;
 
 pub use preload::{load_dir, PreloadError};
+pub use variant::{PendingVariant, Resolved, Variant};
 
 use crate::grid::Grid;
+use crate::search::PreparedMap;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::Duration;
 
-/// A stored map: its grid and what the API reports about it.
+/// A stored map: its prepared grid and what the API reports about it.
 #[derive(Debug)]
 pub struct StoredMap {
     /// The map id: the content id for uploads, the file stem for preloaded maps.
@@ -23,24 +29,23 @@ pub struct StoredMap {
     pub name: Option<String>,
     /// Whether the map is exempt from eviction.
     pub pinned: bool,
-    /// The grid, shared with plans in flight.
-    pub grid: Arc<Grid>,
-    /// How long building the grid's jump table took, when it has one (maps up to
-    /// [`JumpTable::MAX_CELLS`](crate::search::JumpTable::MAX_CELLS) cells).
-    pub jump_table_build: Option<Duration>,
+    /// The grid with its jump table (maps up to
+    /// [`JumpTable::MAX_CELLS`](crate::search::JumpTable::MAX_CELLS) cells), shared with plans
+    /// in flight.
+    pub prepared: Arc<PreparedMap>,
 }
 
 impl StoredMap {
     /// Bytes this map counts against the budget.
     pub fn memory_bytes(&self) -> usize {
-        self.grid.memory_bytes() + self.id.len() + self.name.as_ref().map_or(0, String::len)
+        self.prepared.memory_bytes() + self.id.len() + self.name.as_ref().map_or(0, String::len)
     }
 }
 
 /// Why a map could not be stored.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum StoreError {
-    /// Even after evicting every unpinned map, the map does not fit the budget.
+    /// Even after evicting every unpinned map and every variant, the map does not fit.
     #[error("the map needs {needed} bytes but the cache budget leaves {available} bytes")]
     CacheFull {
         /// Bytes the map needs.
@@ -64,46 +69,115 @@ struct Slot {
     last_used: u64,
 }
 
+struct VariantSlot {
+    map: Arc<PreparedMap>,
+    last_used: u64,
+}
+
+/// What may be evicted to make room.
+enum Victim {
+    Map(String),
+    Variant(String, Variant),
+}
+
 #[derive(Default)]
 struct Inner {
     maps: HashMap<String, Slot>,
-    /// Inflated versions of stored maps by (map id, radius); counted in `bytes` and dropped
-    /// with their map.
-    inflated: HashMap<(String, u32), Arc<Grid>>,
+    /// Derived maps by (map id, variant); dropped with their map.
+    variants: HashMap<(String, Variant), VariantSlot>,
     clock: u64,
+    /// Bytes of every map and variant held.
     bytes: usize,
+    /// Bytes of the pinned maps alone: what eviction can never free.
+    pinned_bytes: usize,
 }
 
 impl Inner {
-    /// Removes a map and its inflated versions, returning whether it was there.
+    fn tick(&mut self) -> u64 {
+        self.clock += 1;
+        self.clock
+    }
+
+    fn touch(&mut self, id: &str) -> Option<Arc<StoredMap>> {
+        let clock = self.tick();
+        self.maps.get_mut(id).map(|slot| {
+            slot.last_used = clock;
+            slot.map.clone()
+        })
+    }
+
+    fn touch_variant(&mut self, id: &str, variant: Variant) -> Option<Arc<PreparedMap>> {
+        let clock = self.tick();
+        // The key is owned; building it costs one short allocation on a cache hit.
+        let slot = self.variants.get_mut(&(id.to_string(), variant))?;
+        slot.last_used = clock;
+        Some(slot.map.clone())
+    }
+
+    /// Removes a map and its variants, returning whether it was there.
     fn remove(&mut self, id: &str) -> bool {
         let Some(slot) = self.maps.remove(id) else {
             return false;
         };
         self.bytes -= slot.map.memory_bytes();
-        let derived: Vec<(String, u32)> = self
-            .inflated
-            .keys()
-            .filter(|(m, _)| m == id)
-            .cloned()
-            .collect();
-        for key in derived {
-            if let Some(grid) = self.inflated.remove(&key) {
-                self.bytes -= grid.memory_bytes();
-            }
+        if slot.map.pinned {
+            self.pinned_bytes -= slot.map.memory_bytes();
         }
+        let mut freed = 0;
+        self.variants.retain(|(map, _), v| {
+            let keep = map != id;
+            if !keep {
+                freed += v.map.memory_bytes();
+            }
+            keep
+        });
+        self.bytes -= freed;
         true
     }
-}
 
-impl Inner {
-    fn touch(&mut self, id: &str) -> Option<Arc<StoredMap>> {
-        self.clock += 1;
-        let clock = self.clock;
-        self.maps.get_mut(id).map(|slot| {
-            slot.last_used = clock;
-            slot.map.clone()
-        })
+    /// The least recently used unpinned map or variant.
+    fn least_recently_used(&self) -> Option<Victim> {
+        let map = self
+            .maps
+            .iter()
+            .filter(|(_, s)| !s.map.pinned)
+            .min_by_key(|(_, s)| s.last_used)
+            .map(|(id, s)| (s.last_used, Victim::Map(id.clone())));
+        let variant = self
+            .variants
+            .iter()
+            .min_by_key(|(_, s)| s.last_used)
+            .map(|((id, v), s)| (s.last_used, Victim::Variant(id.clone(), *v)));
+        match (map, variant) {
+            (Some(a), Some(b)) => Some(if a.0 <= b.0 { a.1 } else { b.1 }),
+            (a, b) => a.or(b).map(|(_, victim)| victim),
+        }
+    }
+
+    /// Evicts least recently used maps and variants until `needed` more bytes fit `budget`.
+    fn make_room(&mut self, budget: usize, needed: usize) -> Result<(), StoreError> {
+        let available = budget.saturating_sub(self.pinned_bytes);
+        if needed > available {
+            return Err(StoreError::CacheFull { needed, available });
+        }
+        while self.bytes + needed > budget {
+            match self.least_recently_used() {
+                Some(Victim::Map(id)) => {
+                    self.remove(&id);
+                    tracing::info!(map_id = %id, "evicted map from cache");
+                }
+                Some(Victim::Variant(id, variant)) => {
+                    if let Some(slot) = self.variants.remove(&(id.clone(), variant)) {
+                        self.bytes -= slot.map.memory_bytes();
+                    }
+                    tracing::info!(map_id = %id, inflate = variant.inflate, "evicted map variant from cache");
+                }
+                // Only pinned maps are left, and they leave room for `needed` (checked above),
+                // so this is unreachable; refusing is still the safe answer.
+                None => return Err(StoreError::CacheFull { needed, available }),
+            }
+        }
+        Ok(())
     }
 }
 
@@ -132,16 +206,36 @@ impl MapStore {
         self.lock().touch(id)
     }
 
+    /// What a plan on map `id` in `variant` runs on, taking the lock once: the stored map, its
+    /// cached variant, or a [`PendingVariant`] to build (outside the lock, off the async
+    /// threads). `None` when there is no such map.
+    pub fn resolve(self: &Arc<Self>, id: &str, variant: Variant) -> Option<Resolved> {
+        let mut inner = self.lock();
+        let map = inner.touch(id)?;
+        if variant.is_base() {
+            return Some(Resolved::Ready(map.prepared.clone()));
+        }
+        if let Some(derived) = inner.touch_variant(id, variant) {
+            return Some(Resolved::Ready(derived));
+        }
+        Some(Resolved::Pending(PendingVariant {
+            store: self.clone(),
+            map,
+            variant,
+        }))
+    }
+
     /// Stores a grid under its content id (or `id` when given, as for preloaded files).
     ///
     /// Storing a grid whose id is already present keeps the stored one and reports
     /// [`Inserted::Existing`]; that is what makes uploads idempotent.
     ///
-    /// A new map gets its jump table here, once, outside the lock (tens of milliseconds for a
-    /// 1024 × 1024 map); the table counts against the budget with the grid.
+    /// A new map is prepared here, once, outside the lock (its jump table takes tens of
+    /// milliseconds for a 1024 × 1024 map); the artefacts count against the budget with the
+    /// grid.
     pub fn insert(
         &self,
-        mut grid: Grid,
+        grid: Grid,
         id: Option<String>,
         name: Option<String>,
         pinned: bool,
@@ -150,8 +244,8 @@ impl MapStore {
         if let Some(existing) = self.lock().touch(&id) {
             return Ok((existing, Inserted::Existing));
         }
-        let jump_table_build = grid.prepare_jump_table();
-        if let Some(took) = jump_table_build {
+        let prepared = PreparedMap::new(grid);
+        if let Some(took) = prepared.jump_table_build_time() {
             tracing::info!(map_id = %id, build_ms = took.as_secs_f64() * 1e3, "built jump table");
         }
         let mut inner = self.lock();
@@ -163,16 +257,16 @@ impl MapStore {
             id: id.clone(),
             name,
             pinned,
-            grid: Arc::new(grid),
-            jump_table_build,
+            prepared: Arc::new(prepared),
         });
         let needed = map.memory_bytes();
-        if !pinned {
-            Self::make_room(&mut inner, self.budget, needed)?;
+        if pinned {
+            inner.pinned_bytes += needed;
+        } else {
+            inner.make_room(self.budget, needed)?;
         }
         inner.bytes += needed;
-        inner.clock += 1;
-        let last_used = inner.clock;
+        let last_used = inner.tick();
         inner.maps.insert(
             id,
             Slot {
@@ -183,56 +277,28 @@ impl MapStore {
         Ok((map, Inserted::Created))
     }
 
-    /// Evicts least recently used unpinned maps until `needed` more bytes fit the budget.
-    fn make_room(inner: &mut Inner, budget: usize, needed: usize) -> Result<(), StoreError> {
-        let pinned: usize = inner
-            .maps
-            .values()
-            .filter(|s| s.map.pinned)
-            .map(|s| s.map.memory_bytes())
-            .sum();
-        let available = budget.saturating_sub(pinned);
-        if needed > available {
-            return Err(StoreError::CacheFull { needed, available });
-        }
-        while inner.bytes + needed > budget {
-            let victim = inner
-                .maps
-                .iter()
-                .filter(|(_, s)| !s.map.pinned)
-                .min_by_key(|(_, s)| s.last_used)
-                .map(|(id, _)| id.clone())
-                .expect("unpinned maps remain while over budget");
-            inner.remove(&victim);
-            tracing::info!(map_id = %victim, "evicted map from cache");
-        }
-        Ok(())
-    }
-
-    /// Removes a map; `false` if there was none. Plans holding its grid finish normally.
+    /// Removes a map and its variants; `false` if there was none. Plans holding it finish
+    /// normally.
     pub fn remove(&self, id: &str) -> bool {
         self.lock().remove(id)
     }
 
-    /// The cached inflation of map `id` by `radius`, if there is one.
-    pub fn inflated(&self, id: &str, radius: u32) -> Option<Arc<Grid>> {
+    /// Caches a variant of map `id`, built by the caller outside the lock. It is kept only
+    /// while its map is stored and the budget has room once older entries are evicted;
+    /// otherwise it is simply not cached.
+    fn insert_variant(&self, id: &str, variant: Variant, map: Arc<PreparedMap>) {
         let mut inner = self.lock();
-        inner.touch(id)?;
-        inner.inflated.get(&(id.to_string(), radius)).cloned()
-    }
-
-    /// Caches an inflation of map `id` (computed by the caller, outside the lock). It is kept
-    /// only while its map is stored and the budget allows; otherwise it is simply not cached.
-    pub fn insert_inflated(&self, id: &str, radius: u32, grid: Arc<Grid>) {
-        let mut inner = self.lock();
-        if !inner.maps.contains_key(id) || inner.inflated.contains_key(&(id.to_string(), radius)) {
+        let key = (id.to_string(), variant);
+        if !inner.maps.contains_key(id) || inner.variants.contains_key(&key) {
             return;
         }
-        if inner.bytes + grid.memory_bytes() > self.budget {
+        let needed = map.memory_bytes();
+        if inner.make_room(self.budget, needed).is_err() {
             return;
         }
-        inner.bytes += grid.memory_bytes();
-        inner.inflated.insert((id.to_string(), radius), grid);
+        inner.bytes += needed;
+        let last_used = inner.tick();
+        inner.variants.insert(key, VariantSlot { map, last_used });
     }
 
     /// Every stored map, sorted by id.
@@ -242,7 +308,7 @@ impl MapStore {
         maps
     }
 
-    /// Number of maps and bytes they use.
+    /// Number of maps and bytes they use (variants included).
     pub fn usage(&self) -> (usize, usize) {
         let inner = self.lock();
         (inner.maps.len(), inner.bytes)
@@ -252,6 +318,7 @@ impl MapStore {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::inflate;
 
     fn grid(seed: u32) -> Grid {
         Grid::from_fn(64, 64, move |x, y| (x * 31 + y * 17 + seed) % 5 != 0)
@@ -270,12 +337,11 @@ mod tests {
     #[test]
     fn evicts_least_recently_used_but_never_pinned() {
         // A stored map counts its jump table too.
-        let mut tabled = grid(0);
-        tabled.prepare_jump_table().unwrap();
-        let one = tabled.memory_bytes() + 16;
+        let one = PreparedMap::new(grid(0)).memory_bytes() + 16;
         let store = MapStore::new(3 * one);
         let (pinned, _) = store.insert(grid(0), Some("p".into()), None, true).unwrap();
-        assert!(pinned.grid.jump_table().is_some() && pinned.jump_table_build.is_some());
+        assert!(pinned.prepared.jump_table().is_some());
+        assert!(pinned.prepared.jump_table_build_time().is_some());
         let (a, _) = store.insert(grid(1), None, None, false).unwrap();
         let (b, _) = store.insert(grid(2), None, None, false).unwrap();
         store.get(&a.id); // a is now more recent than b
@@ -285,7 +351,68 @@ mod tests {
         assert!(store.get(&c.id).is_some());
         assert!(store.get(&pinned.id).is_some());
         // An evicted map's grid stays alive for whoever still holds it.
-        assert_eq!(b.grid.width(), 64);
+        assert_eq!(b.prepared.grid().width(), 64);
+    }
+
+    fn ready(resolved: Option<Resolved>) -> Option<Arc<PreparedMap>> {
+        match resolved? {
+            Resolved::Ready(map) => Some(map),
+            Resolved::Pending(_) => None,
+        }
+    }
+
+    #[test]
+    fn resolve_builds_a_variant_once_then_serves_it_from_the_cache() {
+        let store = Arc::new(MapStore::new(1 << 20));
+        let (map, _) = store.insert(grid(1), None, None, false).unwrap();
+        let base = ready(store.resolve(&map.id, Variant::BASE)).unwrap();
+        assert!(Arc::ptr_eq(&base, &map.prepared));
+        let inflated = Variant { inflate: 1 };
+        let Some(Resolved::Pending(pending)) = store.resolve(&map.id, inflated) else {
+            panic!("an uncached variant must be built");
+        };
+        let built = pending.build();
+        assert_eq!(*built.grid(), inflate(map.prepared.grid(), 1));
+        let cached = ready(store.resolve(&map.id, inflated)).expect("cached after the build");
+        assert!(Arc::ptr_eq(&cached, &built));
+        assert!(store.resolve("nope", inflated).is_none());
+        // Deleting the map drops its variants and their bytes.
+        assert!(store.remove(&map.id));
+        assert_eq!(store.usage(), (0, 0));
+    }
+
+    /// Issue 12's repro in small: variants of pinned maps used to be left out of the pinned
+    /// total and never evicted, so the next upload hit an `expect` and answered 500.
+    #[test]
+    fn variants_of_pinned_maps_are_evicted_to_make_room() {
+        let big = |seed| Grid::from_fn(256, 256, move |x, y| (x * 7 + y * 13 + seed) % 9 != 0);
+        // Room for the pinned map and the upload (ids: "p" and 16 hex digits), not for the
+        // variant as well.
+        let pinned_bytes = PreparedMap::new(big(0)).memory_bytes() + 1;
+        let upload_bytes = PreparedMap::new(big(1)).memory_bytes() + 16;
+        let store = Arc::new(MapStore::new(pinned_bytes + upload_bytes));
+        let (pinned, _) = store.insert(big(0), Some("p".into()), None, true).unwrap();
+        let Some(Resolved::Pending(pending)) = store.resolve("p", Variant { inflate: 1 }) else {
+            panic!("an uncached variant must be built");
+        };
+        pending.build();
+        assert!(
+            ready(store.resolve("p", Variant { inflate: 1 })).is_some(),
+            "it fit"
+        );
+        let (upload, inserted) = store.insert(big(1), None, None, false).unwrap();
+        assert_eq!(inserted, Inserted::Created);
+        assert!(
+            ready(store.resolve("p", Variant { inflate: 1 })).is_none(),
+            "evicted"
+        );
+        assert!(store.get(&upload.id).is_some() && store.get(&pinned.id).is_some());
+        // With only the pinned map left to hold, a map that cannot fit is refused, not a panic.
+        let huge = Grid::from_fn(512, 512, |_, _| true);
+        assert!(matches!(
+            store.insert(huge, None, None, false),
+            Err(StoreError::CacheFull { .. })
+        ));
     }
 
     #[test]

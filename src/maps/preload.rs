@@ -59,7 +59,8 @@ pub fn load_dir(
         let (map, _) = store
             .insert(grid, Some(stem.clone()), None, true)
             .expect("pinned inserts always fit");
-        tracing::info!(map_id = %map.id, width = map.grid.width(), height = map.grid.height(), "preloaded map");
+        let grid = map.prepared.grid();
+        tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), "preloaded map");
         ids.push(stem);
     }
     Ok(ids)

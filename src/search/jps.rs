@@ -310,8 +310,10 @@ fn steps_between(from: usize, to: usize, d: Direction, stride: usize) -> u32 {
 
 /// Runs JPS from `start` to `goal` (free on-map cells) with the octile heuristic, on the map's
 /// [`JumpTable`] when it has one and with online scans otherwise.
+#[allow(clippy::too_many_arguments)] // the search's inputs, each used in the hot loop
 pub(crate) fn jps(
     grid: &Grid,
+    jump_table: Option<&JumpTable>,
     moves: &MoveTable,
     start: Cell,
     goal: Cell,
@@ -321,7 +323,7 @@ pub(crate) fn jps(
 ) -> Outcome {
     let stride = grid.stride();
     let goal_index = grid.padded_index(goal);
-    match grid.jump_table() {
+    match jump_table {
         Some(table) => {
             let jumper = TableJumper {
                 table,
@@ -484,10 +486,9 @@ mod tests {
     fn table_jumps_equal_online_jumps() {
         for seed in 0..60u64 {
             let n = 5 + (seed % 30) as u32;
-            let mut grid = random_map(n, n + 3, 0.1 + (seed % 4) as f64 * 0.1, seed);
+            let grid = random_map(n, n + 3, 0.1 + (seed % 4) as f64 * 0.1, seed);
             let online_grid = grid.clone();
-            grid.prepare_jump_table().unwrap();
-            let table = grid.jump_table().unwrap();
+            let table = &JumpTable::build(&grid).unwrap();
             let moves = MoveTable::new(&grid, crate::search::Neighborhood::Eight);
             let stride = grid.stride();
             let free: Vec<usize> = (0..grid.padded_len())

@@ -14,6 +14,7 @@ mod moves;
 mod moves16;
 mod open_list;
 mod options;
+mod prepared;
 mod preset;
 mod scratch;
 mod stop;
@@ -29,6 +30,7 @@ pub use moves16::{is_legal, toward_target, Move, MOVES};
 pub use options::{
     turn_penalty_for_angle, AdaptiveFormula, CornerRule, Meeting, OpenListKind, TurnPenalty, Weight,
 };
+pub use prepared::{MapView, PreparedMap};
 pub use preset::{Preset, Smoothing};
 pub use scratch::{Scratch, BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
@@ -227,10 +229,14 @@ pub enum PlanError {
     Cancelled(SearchStats),
 }
 
-/// Plans a path on `grid` as `query` asks.
+/// Plans a path on `map` as `query` asks.
 ///
-/// `scratch` is reused memory (keep one per thread); `stop` can end the search early. To reuse
-/// the returned path's memory as well, call [`plan_into`].
+/// - `map`: a [`PreparedMap`] (its artefacts, such as the jump table, speed the search up) or a
+///   bare [`Grid`] (planned on as it is).
+/// - `scratch`: reused memory; keep one per thread.
+/// - `stop`: can end the search early.
+///
+/// To reuse the returned path's memory as well, call [`plan_into`].
 ///
 /// # Example
 /// ```
@@ -244,14 +250,14 @@ pub enum PlanError {
 /// // Around the wall: diagonals past its ends would cut a corner, so five straight steps.
 /// assert!((plan.cost - 5.0).abs() < 1e-9);
 /// ```
-pub fn plan(
-    grid: &Grid,
+pub fn plan<'a>(
+    map: impl Into<MapView<'a>>,
     query: &Query,
     scratch: &mut Scratch,
     stop: &Stop,
 ) -> Result<Plan, PlanError> {
     let mut out = Plan::default();
-    plan_into(grid, query, scratch, stop, &mut out)?;
+    plan_into(map, query, scratch, stop, &mut out)?;
     Ok(out)
 }
 
@@ -261,13 +267,25 @@ pub fn plan(
 /// scratch's own path buffer have grown to the longest path seen, an `astar`, `dijkstra` or
 /// `jps` query without smoothing or recorded cells allocates nothing at all (a test counts).
 /// On error `out` is left as it was, apart from its path's memory moving into `scratch`.
-pub fn plan_into(
-    grid: &Grid,
+pub fn plan_into<'a>(
+    map: impl Into<MapView<'a>>,
     query: &Query,
     scratch: &mut Scratch,
     stop: &Stop,
     out: &mut Plan,
 ) -> Result<(), PlanError> {
+    plan_view(map.into(), query, scratch, stop, out)
+}
+
+/// [`plan_into`] on the view: one copy of the planner whatever the caller's map type.
+fn plan_view(
+    map: MapView<'_>,
+    query: &Query,
+    scratch: &mut Scratch,
+    stop: &Stop,
+    out: &mut Plan,
+) -> Result<(), PlanError> {
+    let grid = map.grid;
     validate_endpoints(grid, query)?;
     // The caller's buffer becomes the one the search writes into; the scratch keeps whichever
     // buffer is not returned, so the two trade places query by query without allocating.
@@ -291,6 +309,7 @@ pub fn plan_into(
         let mut counts = Counts::default();
         let outcome = jps::jps(
             grid,
+            map.jump_table,
             &moves,
             query.start,
             query.goal,

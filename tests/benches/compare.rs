@@ -51,7 +51,9 @@ use grid_util::point::Point;
 use gridplan::config::DEFAULT_PLAN_TIMEOUT_MS;
 use gridplan::grid::{parse_movingai, random_map, Cell, Grid, MapLimits};
 use gridplan::scen::{matches_optimal, parse_scen, Scenario};
-use gridplan::search::{plan_into, Algorithm, Plan, Preset, Query, Scratch, Stop};
+use gridplan::search::{
+    plan_into, Algorithm, MapView, Plan, PreparedMap, Preset, Query, Scratch, Stop,
+};
 use ordered_float::OrderedFloat;
 use std::f64::consts::SQRT_2;
 use std::hint::black_box;
@@ -185,9 +187,8 @@ impl Planner {
 struct Workload {
     name: &'static str,
     warthog: Option<Warthog>,
-    grid: Grid,
-    /// How long the map's jump table took to build.
-    jump_table_build: Option<Duration>,
+    /// The map as the service stores it: with its jump table.
+    map: PreparedMap,
     theirs_jps: PathingGrid,
     scenarios: Vec<Scenario>,
 }
@@ -204,10 +205,8 @@ impl Workload {
         let read = |file: String| {
             std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("cannot read {file}: {e}"))
         };
-        let mut grid = parse_movingai(&read(format!("{DATA}/{name}.map")), &MapLimits::default())
+        let grid = parse_movingai(&read(format!("{DATA}/{name}.map")), &MapLimits::default())
             .unwrap_or_else(|e| panic!("{name}.map: {e}"));
-        // As the service does when it stores a map.
-        let jump_table_build = grid.prepare_jump_table();
         let all = parse_scen(&read(format!("{DATA}/{name}.map.scen")))
             .unwrap_or_else(|e| panic!("{name}.map.scen: {e}"));
         let n = n.min(all.len());
@@ -216,8 +215,8 @@ impl Workload {
             name,
             warthog,
             theirs_jps: pathing_grid(&grid),
-            grid,
-            jump_table_build,
+            // As the service does when it stores a map.
+            map: PreparedMap::new(grid),
             scenarios,
         }
     }
@@ -257,9 +256,9 @@ impl Workload {
     /// One contender on one scenario; returns the path length so nothing is optimised away.
     fn run_one(&self, planner: Planner, s: &Scenario, worker: &mut Worker) -> f64 {
         match planner {
-            Planner::Astar => ours(&self.grid, &Query::new(s.start, s.goal), worker),
+            Planner::Astar => ours(&self.map, &Query::new(s.start, s.goal), worker),
             Planner::Jps => ours(
-                &self.grid,
+                &self.map,
                 &Query {
                     algorithm: Algorithm::Jps,
                     ..Query::new(s.start, s.goal)
@@ -267,9 +266,9 @@ impl Workload {
                 worker,
             ),
             Planner::ImprovedAstar => {
-                ours(&self.grid, &Preset::Paper.query(s.start, s.goal), worker)
+                ours(&self.map, &Preset::Paper.query(s.start, s.goal), worker)
             }
-            Planner::PathfindingAstar => pathfinding_astar(&self.grid, s),
+            Planner::PathfindingAstar => pathfinding_astar(self.map.grid(), s),
             Planner::GridPathfindingJps => grid_pathfinding_jps(&self.theirs_jps, s),
         }
     }
@@ -284,9 +283,9 @@ impl Workload {
 }
 
 /// Our planner through the allocation-free entry point.
-fn ours(grid: &Grid, query: &Query, worker: &mut Worker) -> f64 {
+fn ours<'a>(map: impl Into<MapView<'a>>, query: &Query, worker: &mut Worker) -> f64 {
     plan_into(
-        grid,
+        map,
         query,
         &mut worker.scratch,
         &Stop::never(),
@@ -588,8 +587,8 @@ fn main() {
                      mean length / optimum: improved_astar {improved:.4}, grid_pathfinding \
                      {cutting:.4}",
                     w.scenarios.len(),
-                    w.jump_table_build.unwrap_or_default(),
-                    w.grid.jump_table().map_or(0, |t| t.memory_bytes() / 1000),
+                    w.map.jump_table_build_time().unwrap_or_default(),
+                    w.map.jump_table().map_or(0, |t| t.memory_bytes() / 1000),
                 );
             }
             w

@@ -1,0 +1,123 @@
+//! A grid together with what is derived from it once for all the queries on it.
+//!
+//! The grid stays the plain occupancy model; everything a planner precomputes per map lives
+//! here instead, so that the map model imports nothing of the planners and a new derived
+//! artefact (a cost layer, a distance transform) has one obvious home. Today that is the
+//! [`JumpTable`] of [`jps`](super::Algorithm::Jps).
+
+use super::jump_table::JumpTable;
+use crate::grid::Grid;
+use std::time::{Duration, Instant};
+
+/// A map ready for planning: the grid and its derived artefacts.
+///
+/// Build it once per map (the service does so when a map is stored) and share it, e.g. in an
+/// `Arc`, between threads: it is immutable.
+#[derive(Debug)]
+pub struct PreparedMap {
+    grid: Grid,
+    jump_table: Option<JumpTable>,
+    jump_table_build: Option<Duration>,
+}
+
+impl PreparedMap {
+    /// The grid with every artefact built: the jump table, unless the map is larger than
+    /// [`JumpTable::MAX_CELLS`] (about 16 bytes a cell; tens of milliseconds for 1024 × 1024).
+    pub fn new(grid: Grid) -> Self {
+        let started = Instant::now();
+        let jump_table = JumpTable::build(&grid);
+        let jump_table_build = jump_table.as_ref().map(|_| started.elapsed());
+        Self {
+            grid,
+            jump_table,
+            jump_table_build,
+        }
+    }
+
+    /// The grid with nothing derived: for one-shot plans, where building the artefacts would
+    /// cost more than it saves. `jps` then scans its jumps online.
+    pub fn plain(grid: Grid) -> Self {
+        Self {
+            grid,
+            jump_table: None,
+            jump_table_build: None,
+        }
+    }
+
+    /// The occupancy grid.
+    #[inline]
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The jump table, if one was built.
+    #[inline]
+    pub fn jump_table(&self) -> Option<&JumpTable> {
+        self.jump_table.as_ref()
+    }
+
+    /// How long building the jump table took, when there is one.
+    pub fn jump_table_build_time(&self) -> Option<Duration> {
+        self.jump_table_build
+    }
+
+    /// Bytes held: the grid and every artefact, for a cache's memory budget.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of::<Self>() - std::mem::size_of::<Grid>()
+            + self.grid.memory_bytes()
+            + self.jump_table.as_ref().map_or(0, JumpTable::memory_bytes)
+    }
+
+    /// The grid, dropping the artefacts.
+    pub fn into_grid(self) -> Grid {
+        self.grid
+    }
+}
+
+/// What a planner reads of a map: the grid and the artefacts it has. Cheap to copy.
+///
+/// [`plan`](super::plan) takes anything that converts into one, so a bare `&Grid` plans too
+/// (without the artefacts' speed-ups) and a `&PreparedMap` plans with them.
+#[derive(Debug, Clone, Copy)]
+pub struct MapView<'a> {
+    /// The occupancy grid.
+    pub grid: &'a Grid,
+    /// The jump table, if there is one.
+    pub jump_table: Option<&'a JumpTable>,
+}
+
+impl<'a> From<&'a Grid> for MapView<'a> {
+    fn from(grid: &'a Grid) -> Self {
+        Self {
+            grid,
+            jump_table: None,
+        }
+    }
+}
+
+impl<'a> From<&'a PreparedMap> for MapView<'a> {
+    fn from(map: &'a PreparedMap) -> Self {
+        Self {
+            grid: &map.grid,
+            jump_table: map.jump_table.as_ref(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn new_builds_the_jump_table_and_counts_it() {
+        let grid = Grid::from_fn(64, 64, |x, y| (x * 7 + y * 3) % 11 != 0);
+        let bare = grid.memory_bytes();
+        let prepared = PreparedMap::new(grid.clone());
+        let table = prepared.jump_table().expect("a small map gets a table");
+        assert!(prepared.jump_table_build_time().is_some());
+        assert!(prepared.memory_bytes() >= bare + table.memory_bytes());
+        let plain = PreparedMap::plain(grid);
+        assert!(plain.jump_table().is_none() && plain.jump_table_build_time().is_none());
+        assert!(plain.memory_bytes() < prepared.memory_bytes());
+    }
+}
