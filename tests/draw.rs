@@ -1,0 +1,414 @@
+//! The SVG pictures of `gridplan::draw`, read back as text: well-formed documents whose
+//! elements, colours, sizes and legend match what the picture shows, from a 12 × 8 sample to
+//! maps large enough to be scaled down and merged.
+
+use gridplan::draw::{svg, Picture};
+use gridplan::grid::{Cell, Grid};
+
+// The palette the module documentation promises.
+const START: &str = "#1a9641";
+const GOAL: &str = "#2166ac";
+const OUTLINE: &str = "#111";
+const FORWARD: &str = "#a6d96a";
+const BACKWARD: &str = "#92c5de";
+const PATH: &str = "#d7191c";
+const SMOOTHED: &str = "#006d2c";
+/// The longest run of curve samples the picture replaces by one chord.
+const MAX_SPAN: usize = 256;
+
+/// Checks that every tag is closed in order and returns the element names seen.
+fn balanced_tags(svg: &str) -> Vec<String> {
+    let mut stack: Vec<String> = Vec::new();
+    let mut seen = Vec::new();
+    let mut rest = svg;
+    while let Some(open) = rest.find('<') {
+        let close = rest[open..].find('>').expect("unterminated tag") + open;
+        let tag = &rest[open + 1..close];
+        assert!(!tag.contains('<'), "'<' inside a tag: {tag}");
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(stack.pop().as_deref(), Some(name), "mismatched </{name}>");
+        } else {
+            let name: String = tag.chars().take_while(|c| c.is_alphanumeric()).collect();
+            seen.push(name.clone());
+            if !tag.ends_with('/') {
+                stack.push(name);
+            }
+        }
+        rest = &rest[close + 1..];
+    }
+    assert!(stack.is_empty(), "unclosed {stack:?}");
+    seen
+}
+
+/// The opening tag of the element with `id`, if there is one.
+fn element<'s>(svg: &'s str, id: &str) -> Option<&'s str> {
+    let at = svg.find(&format!(r#" id="{id}""#))?;
+    let start = svg[..at].rfind('<').unwrap();
+    Some(&svg[start..at + svg[at..].find('>').unwrap() + 1])
+}
+
+/// The value of attribute `name` in the tag `tag`.
+fn attr<'s>(tag: &'s str, name: &str) -> &'s str {
+    let key = format!(" {name}=\"");
+    let at = tag
+        .find(&key)
+        .unwrap_or_else(|| panic!("no {name} in {tag}"))
+        + key.len();
+    &tag[at..at + tag[at..].find('"').unwrap()]
+}
+
+fn numbers(text: &str) -> Vec<f64> {
+    text.split(' ').map(|v| v.parse().unwrap()).collect()
+}
+
+/// The `points` of the polyline with `id`, as pairs.
+fn polyline_points(svg: &str, id: &str) -> Vec<(f64, f64)> {
+    let tag = element(svg, id).expect("no polyline");
+    assert!(tag.starts_with("<polyline"), "{tag}");
+    attr(tag, "points")
+        .split(' ')
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+/// The `d` of the blocked-cell path.
+fn blocked_runs(svg: &str) -> &str {
+    let at = svg.find(r##"<path fill="#333""##).expect("no obstacles");
+    attr(&svg[at..at + svg[at..].find('>').unwrap()], "d")
+}
+
+/// The legend's labels, in order.
+fn legend_labels(svg: &str) -> Vec<&str> {
+    let at = svg.find(r#"<g id="legend""#).expect("no legend");
+    // The legend is drawn last, and holds groups of its own.
+    let legend = &svg[at..svg.rfind("</g>").unwrap()];
+    legend
+        .split("<text ")
+        .skip(1)
+        .map(|t| &t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()])
+        .collect()
+}
+
+fn sample() -> (Grid, Vec<Cell>) {
+    let grid = Grid::from_fn(12, 8, |x, y| !(x == 5 && y < 6));
+    let path = [
+        (0, 0),
+        (1, 1),
+        (2, 2),
+        (3, 3),
+        (4, 4),
+        (4, 5),
+        (4, 6),
+        (5, 6),
+    ]
+    .into_iter()
+    .chain((6..12).map(|x| (x, 6)))
+    .map(|(x, y)| Cell::new(x, y))
+    .collect();
+    (grid, path)
+}
+
+fn bare(grid: &Grid) -> Picture<'_> {
+    Picture {
+        grid,
+        start: Cell::new(0, 0),
+        goal: Cell::new(grid.width() - 1, grid.height() - 1),
+        path: &[],
+        smoothed: None,
+        expanded_forward: &[],
+        expanded_backward: &[],
+        title: None,
+    }
+}
+
+#[test]
+fn a_full_picture_is_well_formed() {
+    let (grid, path) = sample();
+    let smoothed = [(0.0, 0.0), (2.5, 2.75), (11.0, 6.0)];
+    let forward = [Cell::new(0, 0), Cell::new(1, 1), Cell::new(1, 1)];
+    let backward = [Cell::new(11, 6), Cell::new(10, 6)];
+    let svg = svg(&Picture {
+        grid: &grid,
+        start: path[0],
+        goal: *path.last().unwrap(),
+        path: &path,
+        smoothed: Some(&smoothed),
+        expanded_forward: &forward,
+        expanded_backward: &backward,
+        title: Some("A* & <friends>"),
+    });
+    assert!(svg.starts_with(r#"<svg xmlns="http://www.w3.org/2000/svg" "#));
+    assert!(svg.trim_end().ends_with("</svg>"));
+    let tags = balanced_tags(&svg);
+    assert_eq!(tags.iter().filter(|t| *t == "svg").count(), 1);
+
+    // A small map is scaled up to whole-pixel cells, at least 400 pixels in all.
+    let root = &svg[..svg.find('>').unwrap()];
+    let (width, height) = (
+        attr(root, "width").parse::<f64>().unwrap(),
+        attr(root, "height").parse::<f64>().unwrap(),
+    );
+    let view = numbers(attr(root, "viewBox"));
+    assert!(width >= 400.0, "{width}");
+    assert!((width / view[2] - 34.0).abs() < 0.01, "34 pixels per cell");
+    assert!((height / view[3] - 34.0).abs() < 0.01);
+    // The map's 12 × 8 cells sit inside, the title and legend band above them.
+    assert!(view[0] < 0.0 && view[1] < 0.0);
+    assert!(view[0] + view[2] >= 12.0 && view[1] + view[3] >= 8.0);
+    // The white background covers all of it, band included.
+    let background = element(&svg, "background").unwrap();
+    let covered = ["x", "y", "width", "height"].map(|a| attr(background, a));
+    assert_eq!(covered.join(" "), attr(root, "viewBox"));
+    assert_eq!(attr(background, "fill"), "#fff");
+
+    assert!(svg.contains("<title>A* &amp; &lt;friends&gt;</title>"));
+    assert!(svg.contains(">A* &amp; &lt;friends&gt;</text>"));
+    assert_eq!(svg.matches(r#"id="start""#).count(), 1);
+    assert_eq!(svg.matches(r#"id="goal""#).count(), 1);
+    // Row 0 on top: the goal (11, 6) sits in the seventh row from the top, a disc one
+    // cell across with a dark outline.
+    let goal = element(&svg, "goal").unwrap();
+    assert!(goal.starts_with(r#"<circle id="goal" cx="11.5" cy="6.5" r="0.5""#));
+    assert_eq!(attr(goal, "fill"), GOAL);
+    assert_eq!(attr(element(&svg, "start").unwrap(), "fill"), START);
+    assert_eq!(attr(goal, "stroke"), OUTLINE);
+
+    // Markers: one per distinct cell, in their own light colours.
+    let forward = element(&svg, "forward").unwrap();
+    assert_eq!(attr(forward, "points"), "0,0 1,1", "repeats drawn once");
+    assert_eq!(attr(forward, "marker-mid"), "url(#forward-marker)");
+    assert_eq!(
+        attr(element(&svg, "backward").unwrap(), "points"),
+        "11,6 10,6"
+    );
+    let marker = |id: &str| {
+        let at = svg.find(&format!(r#"<marker id="{id}""#)).unwrap();
+        &svg[at..at + svg[at..].find("</marker>").unwrap()]
+    };
+    assert!(marker("forward-marker").contains(&format!(r#"<circle r="0.6" fill="{FORWARD}""#)));
+    assert!(marker("backward-marker").contains(&format!(r#"fill="{BACKWARD}""#)));
+
+    // The raw path through every cell centre, drawn with vertex dots on top of the
+    // smoothed curve; both distinct from the start, goal and marker colours.
+    let points = polyline_points(&svg, "path");
+    let centres: Vec<_> = path
+        .iter()
+        .map(|c| (c.x as f64 + 0.5, c.y as f64 + 0.5))
+        .collect();
+    assert_eq!(points, centres);
+    assert_eq!(polyline_points(&svg, "smoothed")[1], (3.0, 3.25));
+    let curve_use = svg
+        .find(r##"<use href="#smoothed" stroke="#006d2c""##)
+        .unwrap();
+    let path_use = svg.find(r##"<use href="#path" stroke="#d7191c""##).unwrap();
+    assert!(curve_use < path_use, "raw path on top");
+    assert!(svg[path_use..].starts_with(
+        r##"<use href="#path" stroke="#d7191c" stroke-width="0.059" marker-start="url(#vertex)""##
+    ));
+    let colours = [START, GOAL, FORWARD, BACKWARD, PATH, SMOOTHED];
+    let distinct: std::collections::HashSet<_> = colours.iter().collect();
+    assert_eq!(distinct.len(), colours.len());
+
+    // Column 5 is blocked in rows 0..6: one run per row, six in all.
+    assert_eq!(
+        blocked_runs(&svg),
+        "M5 0h1v1h-1zM5 1h1v1h-1zM5 2h1v1h-1zM5 3h1v1h-1zM5 4h1v1h-1zM5 5h1v1h-1z"
+    );
+    // Light grid lines, under the obstacles.
+    let grid_lines = svg.find(r#"<path id="grid""#).expect("grid lines");
+    assert!(grid_lines < svg.find(r##"<path fill="#333""##).unwrap());
+    assert_eq!(
+        legend_labels(&svg),
+        [
+            "start",
+            "goal",
+            "forward expanded",
+            "backward expanded",
+            "raw path",
+            "smoothed curve"
+        ]
+    );
+}
+
+#[test]
+fn optional_parts_are_left_out() {
+    let (grid, _) = sample();
+    let svg = svg(&bare(&grid));
+    balanced_tags(&svg);
+    for absent in [
+        "<polyline",
+        "<title",
+        "<use",
+        "<defs",
+        r#"id="caption""#,
+        r#"id="forward""#,
+        r#"id="backward""#,
+    ] {
+        assert!(!svg.contains(absent), "{absent}");
+    }
+    assert_eq!(svg.matches(r#"id="start""#).count(), 1);
+    assert_eq!(svg.matches(r#"id="goal""#).count(), 1);
+    assert_eq!(legend_labels(&svg), ["start", "goal"]);
+}
+
+#[test]
+fn the_legend_names_only_what_is_drawn() {
+    let (grid, path) = sample();
+    let forward = [Cell::new(1, 1)];
+    let picture = Picture {
+        path: &path,
+        expanded_forward: &forward,
+        ..bare(&grid)
+    };
+    assert_eq!(
+        legend_labels(&svg(&picture)),
+        ["start", "goal", "forward expanded", "path"]
+    );
+    let backward = [Cell::new(2, 2)];
+    let svg = svg(&Picture {
+        path: &[],
+        expanded_backward: &backward,
+        smoothed: Some(&[(0.0, 0.0), (3.0, 1.0)]),
+        ..picture
+    });
+    assert_eq!(
+        legend_labels(&svg),
+        [
+            "start",
+            "goal",
+            "forward expanded",
+            "backward expanded",
+            "smoothed curve"
+        ]
+    );
+    // An empty curve is no curve.
+    let svg = gridplan::draw::svg(&Picture {
+        smoothed: Some(&[]),
+        ..bare(&grid)
+    });
+    assert_eq!(legend_labels(&svg), ["start", "goal"]);
+    assert!(!svg.contains("<polyline"));
+}
+
+#[test]
+fn titles_fit_the_picture() {
+    let grid = Grid::from_fn(20, 20, |_, _| true);
+    let short = svg(&Picture {
+        title: Some("Neighbourhood (16-8) on random-20x20"),
+        ..bare(&grid)
+    });
+    let root = &short[..short.find('>').unwrap()];
+    assert_eq!(attr(root, "width"), "416", "20-pixel cells and margins");
+    let caption = element(&short, "caption").unwrap();
+    assert_eq!(attr(caption, "font-size"), "0.7", "14 px at 20 px per cell");
+    assert!(!caption.contains("textLength"));
+    let long = "x".repeat(200);
+    let squeezed = svg(&Picture {
+        title: Some(&long),
+        ..bare(&grid)
+    });
+    let caption = element(&squeezed, "caption").unwrap();
+    assert_eq!(attr(caption, "font-size"), "0.4", "shrunk to 8 px");
+    assert_eq!(
+        attr(caption, "textLength"),
+        "20",
+        "the picture less its margins"
+    );
+}
+
+#[test]
+fn grid_lines_follow_the_cell_size() {
+    // 150 cells at 10 px get lines; 300 cells at 5.3 px do not.
+    for (side, lines) in [(150, true), (300, false)] {
+        let grid = Grid::from_fn(side, side, |x, y| (x + y) % 7 != 0);
+        assert_eq!(svg(&bare(&grid)).contains(r#"id="grid""#), lines, "{side}");
+    }
+}
+
+#[test]
+fn big_maps_are_scaled_and_merged() {
+    // 4000 × 300, blocked in vertical stripes of 100: 20 blocked stripes.
+    let grid = Grid::from_fn(4000, 300, |x, _| x / 100 % 2 == 0);
+    let path: Vec<Cell> = (0..4000).map(|x| Cell::new(x, 150)).collect();
+    let expanded = path.clone();
+    let svg = svg(&Picture {
+        grid: &grid,
+        start: path[0],
+        goal: path[3999],
+        path: &path,
+        smoothed: None,
+        expanded_forward: &expanded,
+        expanded_backward: &expanded,
+        title: Some("big"),
+    });
+    balanced_tags(&svg);
+    // 0.4-pixel cells: the map is 1600 pixels wide, plus margins.
+    assert!(svg.starts_with(r#"<svg xmlns="http://www.w3.org/2000/svg" width="1616""#));
+    assert!(!svg.contains(r#"id="grid""#), "no grid lines on a big map");
+    // Blocks of 3 × 3 cells: 100 block rows, each with 20 merged runs (one per stripe).
+    assert_eq!(blocked_runs(&svg).matches("h-").count(), 100 * 20);
+    // Expanded cells shaded as one run per side, on block row 50.
+    for id in ["forward", "backward"] {
+        assert_eq!(
+            attr(element(&svg, id).unwrap(), "d"),
+            "M0 150h4000v3h-4000z"
+        );
+    }
+    assert_eq!(polyline_points(&svg, "path").len(), 4000);
+    assert!(svg.len() < 200_000, "{} bytes", svg.len());
+}
+
+#[test]
+fn a_512_map_with_60k_expanded_cells_stays_small() {
+    // Scattered blobs of obstacles, two search fronts of about 30 000 cells each along
+    // the diagonal, a staircase path and a densely sampled straight curve.
+    let grid = Grid::from_fn(512, 512, |x, y| (x / 8 * 7 + y / 8 * 13) % 11 != 0);
+    let band = |x: u32, y: u32| grid.is_free(Cell::new(x, y)) && x.abs_diff(y) < 70;
+    let cells = |rows: std::ops::Range<u32>| -> Vec<Cell> {
+        rows.flat_map(|y| (0..512).map(move |x| Cell::new(x, y)))
+            .filter(|c| band(c.x, c.y))
+            .collect()
+    };
+    let (forward, backward) = (cells(0..256), cells(256..512));
+    assert!(forward.len() + backward.len() > 55_000);
+    let path: Vec<Cell> = (0..511)
+        .flat_map(|i| [Cell::new(i, i), Cell::new(i + 1, i)])
+        .collect();
+    let smoothed: Vec<(f64, f64)> = (0..=7000)
+        .map(|i| {
+            let t = i as f64 / 7000.0 * 511.0;
+            (t, t)
+        })
+        .collect();
+    let svg = svg(&Picture {
+        grid: &grid,
+        start: Cell::new(0, 0),
+        goal: Cell::new(511, 511),
+        path: &path,
+        smoothed: Some(&smoothed),
+        expanded_forward: &forward,
+        expanded_backward: &backward,
+        title: Some("Improved A* on a 512 × 512 map"),
+    });
+    balanced_tags(&svg);
+    assert!(svg.len() < 250_000, "{} bytes", svg.len());
+    // Shaded runs, not one marker per cell.
+    assert!(!svg.contains("<marker id=\"forward-marker\""));
+    let forward = element(&svg, "forward").unwrap();
+    assert_eq!(attr(forward, "fill"), FORWARD);
+    assert!(attr(forward, "d").matches('M').count() < 2_000);
+    // The straight curve is drawn as a few segments, at most MAX_SPAN samples each.
+    let curve = polyline_points(&svg, "smoothed");
+    assert!(curve.len() <= 7000 / MAX_SPAN + 2, "{}", curve.len());
+    assert!(curve.iter().all(|&(x, y)| x == y));
+    assert_eq!(curve[curve.len() - 1], (511.5, 511.5));
+    // 3.125-pixel cells: a 3-pixel path (0.96 cells) on a 6-pixel white halo (1.92 cells),
+    // 12-pixel endpoints (radius 1.92 cells).
+    assert!(svg.contains(r##"<use href="#path" stroke="#fff" stroke-width="1.92"/>"##));
+    assert!(svg.contains(r##"<use href="#path" stroke="#d7191c" stroke-width="0.96"/>"##));
+    let start = element(&svg, "start").unwrap();
+    assert_eq!(attr(start, "r"), "1.92");
+}
