@@ -4,6 +4,11 @@
 //! Every `serve` flag can also be set through a `GRIDPLAN_*` environment variable, which is how
 //! a container is usually configured.
 
+use crate::search::{
+    AdaptiveFormula, Algorithm, CornerRule, Heuristic, Meeting, Named, Neighborhood, OpenListKind,
+    Preset, QueryOptions, Smoothing, TurnPenalty, Weight,
+};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -128,12 +133,9 @@ pub struct ScenArgs {
     /// Folder holding the map the scenarios name (default: the scen file's folder).
     #[arg(long)]
     pub map_dir: Option<PathBuf>,
-    /// Planner to run.
-    #[arg(long, default_value = "astar")]
-    pub algorithm: String,
-    /// Further `POST /plan` options as a JSON object, e.g. '{"preset": "balanced"}'.
-    #[arg(long)]
-    pub options: Option<String>,
+    /// The planner and its settings.
+    #[command(flatten)]
+    pub plan: PlanOptions,
     /// Print one JSON summary object on the last line.
     #[arg(long)]
     pub json: bool,
@@ -162,9 +164,12 @@ pub struct PlanArgs {
     /// Goal cell as X,Y.
     #[arg(long)]
     pub goal: String,
-    /// Options of `POST /plan` as a JSON object, e.g. '{"algorithm": "improved_astar"}'.
-    #[arg(long)]
-    pub options: Option<String>,
+    /// The planner and its settings.
+    #[command(flatten)]
+    pub plan: PlanOptions,
+    /// Robot radius in cells: obstacles are grown by it before planning.
+    #[arg(long, default_value_t = 0)]
+    pub inflate: u32,
     /// Also write the plan as an SVG picture to this file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -214,10 +219,9 @@ pub struct LoadtestArgs {
     /// Seed of the map and the pairs.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Further `POST /plan` options for every request as a JSON object, e.g.
-    /// '{"algorithm": "jps"}'.
-    #[arg(long)]
-    pub options: Option<String>,
+    /// The planner and its settings, sent with every request.
+    #[command(flatten)]
+    pub plan: PlanOptions,
     /// A flag for the server child, e.g. `--server-arg=--plan-queue=8`; repeatable.
     #[arg(long = "server-arg", allow_hyphen_values = true)]
     pub server_args: Vec<String>,
@@ -227,4 +231,79 @@ pub struct LoadtestArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The options of a plan, as flags shared by `plan`, `scen` and `loadtest`: those of
+/// `POST /plan`, with the same names and the same rules ([`QueryOptions`]).
+#[derive(Debug, Clone, Default, Args)]
+pub struct PlanOptions {
+    /// The planner [default: astar].
+    #[arg(long, value_name = "NAME", value_parser = named::<Algorithm>())]
+    pub algorithm: Option<Algorithm>,
+    /// Settings bundle of improved_astar [default: paper]; the flags below override it.
+    #[arg(long, value_name = "NAME", value_parser = named::<Preset>())]
+    pub preset: Option<Preset>,
+    /// The moves: 16 adds knight moves, 16-8 is the paper's pruned 16 [default: 8].
+    #[arg(long, value_name = "MOVES", value_parser = named::<Neighborhood>())]
+    pub neighborhood: Option<Neighborhood>,
+    /// The A* heuristic [default: the neighbourhood's: manhattan on 4, octile on 8, euclidean on
+    /// 16].
+    #[arg(long, value_name = "NAME", value_parser = named::<Heuristic>())]
+    pub heuristic: Option<Heuristic>,
+    /// When a diagonal may pass between two cells [default: no_cut].
+    #[arg(long, value_name = "NAME", value_parser = named::<CornerRule>())]
+    pub corner_rule: Option<CornerRule>,
+    /// The weight w in f = g + t + w·h: a non-negative number, or `adaptive` [default: 1].
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    pub heuristic_weight: Option<Weight>,
+    /// Reading of Eq. 9 with `--heuristic-weight adaptive`.
+    #[arg(long, value_name = "NAME", value_parser = named::<AdaptiveFormula>())]
+    pub adaptive_formula: Option<AdaptiveFormula>,
+    /// The turn penalty t(θ) of Eq. 13; `none` switches a preset's off.
+    #[arg(long, value_name = "NAME", value_parser = named::<TurnPenaltyChoice>())]
+    pub turn_penalty: Option<TurnPenaltyChoice>,
+    /// Search from both ends; `--bidirectional=false` switches a preset's off.
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true,
+          default_missing_value = "true")]
+    pub bidirectional: Option<bool>,
+    /// When a bidirectional search stops [default: first_meeting].
+    #[arg(long, value_name = "NAME", value_parser = named::<Meeting>())]
+    pub meeting: Option<Meeting>,
+    /// The open list [default: heap].
+    #[arg(long, value_name = "NAME", value_parser = named::<OpenListKind>())]
+    pub open_list: Option<OpenListKind>,
+    /// Post-processing of the path [default: none].
+    #[arg(long, value_name = "NAME", value_parser = named::<Smoothing>())]
+    pub smoothing: Option<Smoothing>,
+}
+
+/// A turn penalty or none. An alias, so that clap does not read `Option<Option<_>>` as a flag
+/// with an optional value.
+pub type TurnPenaltyChoice = Option<TurnPenalty>;
+
+/// The flag parser of a named option: the core's names are the possible values (listed in the
+/// help and in errors), and the core's lookup turns the name into the value.
+fn named<T: Named + Clone + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(T::NAMES.iter().map(|&(_, name)| name))
+        .try_map(|name| T::from_name(&name))
+}
+
+impl PlanOptions {
+    /// The core options these flags give.
+    pub fn options(&self) -> QueryOptions {
+        QueryOptions {
+            algorithm: self.algorithm,
+            preset: self.preset,
+            neighborhood: self.neighborhood,
+            heuristic: self.heuristic,
+            corner_rule: self.corner_rule,
+            heuristic_weight: self.heuristic_weight,
+            adaptive_formula: self.adaptive_formula,
+            turn_penalty: self.turn_penalty,
+            bidirectional: self.bidirectional,
+            meeting: self.meeting,
+            open_list: self.open_list,
+            smoothing: self.smoothing,
+        }
+    }
 }

@@ -117,8 +117,8 @@ fn a_running_server_can_be_loaded_by_url() {
         "0.3",
         "--pairs",
         "20",
-        "--options",
-        r#"{"algorithm": "jps"}"#,
+        "--algorithm",
+        "jps",
     ]);
     assert!(status.success(), "{report}");
     assert_eq!(report["target"], "url");

@@ -17,6 +17,7 @@ mod report;
 mod workload;
 
 use crate::config::LoadtestArgs;
+use crate::grid::Cell;
 use child::ServerChild;
 use client::{get_bytes, request_bytes, Connection};
 use serde_json::{json, Value};
@@ -48,13 +49,6 @@ struct Workload {
 
 impl Workload {
     fn from_args(args: &LoadtestArgs) -> Result<Self, String> {
-        let options: Value = match &args.options {
-            Some(text) => serde_json::from_str(text).map_err(|e| format!("--options: {e}"))?,
-            None => json!({}),
-        };
-        if !options.is_object() {
-            return Err("--options must be a JSON object".into());
-        }
         let connections = match (args.connections.is_empty(), args.overload) {
             (false, _) => args.connections.clone(),
             (true, false) => LEVELS.to_vec(),
@@ -73,7 +67,7 @@ impl Workload {
             map_size: args.map_size.unwrap_or(map_size),
             pairs: args.pairs.unwrap_or(pairs).max(1),
             spread,
-            options,
+            options: workload::options_json(&args.plan.options()),
         })
     }
 }
@@ -84,14 +78,12 @@ pub fn run_loadtest(args: &LoadtestArgs) -> Result<bool, String> {
     let work = Workload::from_args(args)?;
     // The options the server will be sent, as a core query: checked before anything starts, and
     // used to find pairs that have a path under exactly these options.
-    let template = super::plan::options_request(
-        args.options.as_deref(),
-        json!({"x": 0, "y": 0}),
-        json!({"x": 0, "y": 0}),
-        None,
-    )?
-    .query()
-    .map_err(|e| format!("--options: {e}"))?;
+    let origin = Cell::new(0, 0);
+    let template = args
+        .plan
+        .options()
+        .query(origin, origin)
+        .map_err(|e| e.to_string())?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()

@@ -8,7 +8,7 @@ use super::plan::FailedSearchStats;
 use crate::exec::ExecError;
 use crate::grid::MapError;
 use crate::maps::StoreError;
-use crate::search::PlanError;
+use crate::search::{OptionsError, PlanError, UnknownName};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -38,7 +38,8 @@ pub struct ErrorBody {
 /// An error answer.
 #[derive(Debug, thiserror::Error)]
 pub enum ApiError {
-    /// 400 `invalid_request`: malformed JSON, missing or mistyped fields, unknown options.
+    /// 400 `invalid_request`: malformed JSON, missing or mistyped fields, unknown option values,
+    /// options that do not combine.
     #[error("{0}")]
     InvalidRequest(String),
     /// 404 `map_not_found`.
@@ -62,7 +63,8 @@ pub enum ApiError {
     /// 507 `cache_full`: the map cannot fit the cache budget.
     #[error(transparent)]
     Store(#[from] StoreError),
-    /// 422 endpoint errors, `no_path`, `plan_timeout`; 499 `cancelled`.
+    /// 422 endpoint errors, `no_path`, `plan_timeout`; 499 `cancelled`; 400 `invalid_request`
+    /// for a query no planner honours.
     #[error(transparent)]
     Plan(#[from] PlanError),
     /// 503 `overloaded`.
@@ -74,6 +76,18 @@ pub enum ApiError {
     /// 500 `internal`; the detail is logged, never sent.
     #[error("internal error")]
     Internal(String),
+}
+
+impl From<UnknownName> for ApiError {
+    fn from(e: UnknownName) -> Self {
+        ApiError::InvalidRequest(e.to_string())
+    }
+}
+
+impl From<OptionsError> for ApiError {
+    fn from(e: OptionsError) -> Self {
+        ApiError::InvalidRequest(e.to_string())
+    }
 }
 
 impl From<ExecError> for ApiError {
@@ -123,6 +137,7 @@ impl ApiError {
                 PlanError::Timeout(_) => (S::UNPROCESSABLE_ENTITY, "plan_timeout"),
                 // Nobody is listening any more; the status is for the access log.
                 PlanError::Cancelled(_) => (S::from_u16(499).unwrap(), "cancelled"),
+                PlanError::InvalidQuery(_) => (S::BAD_REQUEST, "invalid_request"),
             },
             ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),
             ApiError::ShuttingDown => (S::SERVICE_UNAVAILABLE, "shutting_down"),

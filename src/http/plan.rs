@@ -191,7 +191,7 @@ pub async fn create_plan(
     let picture = wants_svg(raw_query.as_deref(), &headers)?;
     let body = read_body(body, state.config.max_body_bytes)?;
     let mut request: CreatePlanRequest = parse_json(&body)?;
-    let mut query = request.query()?;
+    let mut query = Query::try_from(&request)?;
     query.record_expanded = picture;
     let timeout = timeout(
         &request,

@@ -1,17 +1,15 @@
 //! The `POST /plan` request body and its translation into a core [`Query`].
 //!
-//! Options follow the paper's elements (Wang et al., Symmetry 2024); each is valid with every
-//! planner. `improved_astar` starts from a preset (`paper` by default) and explicit options
-//! override it.
+//! Options follow the paper's elements (Wang et al., Symmetry 2024). This module only maps each
+//! wire form (a name, a number or a flag) to the core's value; the names, and the rules for
+//! combining options, are the core's ([`QueryOptions`]), shared with the command line.
 
 use super::error::ApiError;
 use super::maps::MapJson;
 use crate::grid::Cell;
-use crate::search::{
-    AdaptiveFormula, Algorithm, CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Preset,
-    Query, Smoothing, TurnPenalty, Weight,
-};
+use crate::search::{Named, Query, QueryOptions, TurnPenalty, UnknownName, Weight};
 use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 use utoipa::ToSchema;
 
 /// A cell: `x` is the column (0 = left), `y` the row (0 = the first row of the map).
@@ -141,187 +139,53 @@ pub struct CreatePlanRequest {
     pub timeout_ms: Option<i64>,
 }
 
-const HEURISTICS: [(Heuristic, &str); 5] = [
-    (Heuristic::Octile, "octile"),
-    (Heuristic::Manhattan, "manhattan"),
-    (Heuristic::Euclidean, "euclidean"),
-    (Heuristic::Chebyshev, "chebyshev"),
-    (Heuristic::Zero, "zero"),
-];
-const CORNER_RULES: [(CornerRule, &str); 2] =
-    [(CornerRule::NoCut, "no_cut"), (CornerRule::Paper, "paper")];
-const OPEN_LISTS: [(OpenListKind, &str); 2] =
-    [(OpenListKind::Heap, "heap"), (OpenListKind::List, "list")];
-const MEETINGS: [(Meeting, &str); 2] = [
-    (Meeting::FirstMeeting, "first_meeting"),
-    (Meeting::Optimal, "optimal"),
-];
-const SMOOTHINGS: [(Smoothing, &str); 3] = [
-    (Smoothing::None, "none"),
-    (Smoothing::Collinear, "collinear"),
-    (Smoothing::Bezier, "bezier"),
-];
-const FORMULAS: [(AdaptiveFormula, &str); 5] = [
-    (AdaptiveFormula::ExpLMinusPPlusV, "exp_l_minus_p_plus_v"),
-    (
-        AdaptiveFormula::ExpLMinusPThenPlusV,
-        "exp_l_minus_p_then_plus_v",
-    ),
-    (
-        AdaptiveFormula::ExpLMinusPOutsidePlusV,
-        "exp_l_minus_p_outside_plus_v",
-    ),
-    (AdaptiveFormula::ExpLOverPPlusV, "exp_l_over_p_plus_v"),
-    (AdaptiveFormula::ExpOfLOverPPlusV, "exp_of_l_over_p_plus_v"),
-];
-const TURNS: [(Option<TurnPenalty>, &str); 3] = [
-    (Some(TurnPenalty::Bearing), "bearing"),
-    (Some(TurnPenalty::Heading), "heading"),
-    (None, "none"),
-];
+impl TryFrom<&CreatePlanRequest> for QueryOptions {
+    type Error = ApiError;
 
-/// Looks `name` up in a table of wire names, or says which names `field` accepts.
-fn lookup<T: Copy>(field: &str, name: &str, table: &[(T, &str)]) -> Result<T, ApiError> {
-    table
-        .iter()
-        .find(|(_, n)| *n == name)
-        .map(|(v, _)| *v)
-        .ok_or_else(|| {
-            let known: Vec<&str> = table.iter().map(|(_, n)| *n).collect();
-            ApiError::InvalidRequest(format!(
-                "unknown {field} {name:?}; known: {}",
-                known.join(", ")
-            ))
+    /// Each option's wire form to its core value; the names are the core's ([`Named`]).
+    fn try_from(r: &CreatePlanRequest) -> Result<Self, ApiError> {
+        let neighborhood = r.neighborhood.as_ref().map(|n| match n {
+            // 4.0 prints as "4": numbers and their strings are the same names.
+            NumberOrName::Number(v) => v.to_string().parse(),
+            NumberOrName::Name(name) => name.parse(),
+        });
+        let heuristic_weight = r.heuristic_weight.as_ref().map(|w| match w {
+            NumberOrName::Number(w) => Ok(Weight::Fixed(*w)),
+            NumberOrName::Name(name) => Weight::from_name(name),
+        });
+        let turn_penalty = r.turn_penalty.as_ref().map(|t| match t {
+            FlagOrName::Flag(true) => Ok(Some(TurnPenalty::Bearing)),
+            FlagOrName::Flag(false) => Ok(None),
+            FlagOrName::Name(name) => Option::<TurnPenalty>::from_name(name),
+        });
+        Ok(QueryOptions {
+            algorithm: parse(&r.algorithm)?,
+            preset: parse(&r.preset)?,
+            neighborhood: neighborhood.transpose()?,
+            heuristic: parse(&r.heuristic)?,
+            corner_rule: parse(&r.corner_rule)?,
+            heuristic_weight: heuristic_weight.transpose()?,
+            adaptive_formula: parse(&r.adaptive_formula)?,
+            turn_penalty: turn_penalty.transpose()?,
+            bidirectional: r.bidirectional,
+            meeting: parse(&r.meeting)?,
+            open_list: parse(&r.open_list)?,
+            smoothing: parse(&r.smoothing)?,
         })
+    }
 }
 
-fn invalid(message: String) -> ApiError {
-    ApiError::InvalidRequest(message)
-}
+impl TryFrom<&CreatePlanRequest> for Query {
+    type Error = ApiError;
 
-impl CreatePlanRequest {
     /// The core query this request asks for, or `invalid_request` saying what is wrong.
-    pub fn query(&self) -> Result<Query, ApiError> {
-        let (start, goal) = (self.start.into(), self.goal.into());
-        let algorithm = match &self.algorithm {
-            None => Algorithm::AStar,
-            Some(name) => Algorithm::from_name(name).ok_or_else(|| {
-                invalid(format!(
-                    "unknown algorithm {name:?}; known algorithms: {}",
-                    Algorithm::known_names()
-                ))
-            })?,
-        };
-        let mut q = match (algorithm, &self.preset) {
-            (Algorithm::ImprovedAStar, preset) => {
-                let preset = match preset {
-                    None => Preset::Paper,
-                    Some(name) => lookup("preset", name, &Preset::ALL)?,
-                };
-                preset.query(start, goal)
-            }
-            (_, Some(_)) => {
-                return Err(invalid(
-                    "`preset` applies to algorithm \"improved_astar\" only".into(),
-                ))
-            }
-            (algorithm, None) => Query {
-                algorithm,
-                ..Query::new(start, goal)
-            },
-        };
-        if let Some(n) = &self.neighborhood {
-            q.neighborhood = parse_neighborhood(n)?;
-            if self.heuristic.is_none() && algorithm != Algorithm::ImprovedAStar {
-                q.heuristic = None; // the neighbourhood's own default
-            }
-        }
-        if let Some(name) = &self.heuristic {
-            q.heuristic = Some(lookup("heuristic", name, &HEURISTICS)?);
-        }
-        if let Some(name) = &self.corner_rule {
-            q.corner_rule = lookup("corner_rule", name, &CORNER_RULES)?;
-        }
-        if let Some(w) = &self.heuristic_weight {
-            q.weight = match w {
-                NumberOrName::Number(w) if w.is_finite() && *w >= 0.0 => Weight::Fixed(*w),
-                NumberOrName::Name(name) if name == "adaptive" => {
-                    Weight::Adaptive(AdaptiveFormula::default())
-                }
-                other => {
-                    return Err(invalid(format!(
-                    "heuristic_weight must be a non-negative number or \"adaptive\", not {other:?}"
-                )))
-                }
-            };
-        }
-        if let Some(name) = &self.adaptive_formula {
-            let formula = lookup("adaptive_formula", name, &FORMULAS)?;
-            match q.weight {
-                Weight::Adaptive(_) => q.weight = Weight::Adaptive(formula),
-                _ => {
-                    return Err(invalid(
-                        "adaptive_formula needs heuristic_weight \"adaptive\"".into(),
-                    ))
-                }
-            }
-        }
-        if let Some(t) = &self.turn_penalty {
-            q.turn_penalty = match t {
-                FlagOrName::Flag(true) => Some(TurnPenalty::Bearing),
-                FlagOrName::Flag(false) => None,
-                FlagOrName::Name(name) => lookup("turn_penalty", name, &TURNS)?,
-            };
-        }
-        if let Some(on) = self.bidirectional {
-            q.bidirectional = on.then_some(q.bidirectional.unwrap_or(Meeting::FirstMeeting));
-        }
-        if let Some(name) = &self.meeting {
-            let meeting = lookup("meeting", name, &MEETINGS)?;
-            if q.bidirectional.is_none() {
-                return Err(invalid("meeting needs bidirectional: true".into()));
-            }
-            q.bidirectional = Some(meeting);
-        }
-        if let Some(name) = &self.open_list {
-            q.open_list = lookup("open_list", name, &OPEN_LISTS)?;
-        }
-        if let Some(name) = &self.smoothing {
-            q.smoothing = lookup("smoothing", name, &SMOOTHINGS)?;
-        }
-        if q.algorithm == Algorithm::Jps {
-            let plain = Query {
-                algorithm: Algorithm::Jps,
-                smoothing: q.smoothing,
-                ..Query::new(start, goal)
-            };
-            if q != plain || self.heuristic.is_some() {
-                return Err(invalid(
-                    "jps (also behind the balanced preset) plans on 8 neighbours without corner \
-                     cutting with its own heuristic; of the options it takes only smoothing"
-                        .into(),
-                ));
-            }
-        }
-        Ok(q)
+    fn try_from(r: &CreatePlanRequest) -> Result<Self, ApiError> {
+        let options = QueryOptions::try_from(r)?;
+        Ok(options.query(r.start.into(), r.goal.into())?)
     }
 }
 
-fn parse_neighborhood(n: &NumberOrName) -> Result<Neighborhood, ApiError> {
-    match n {
-        NumberOrName::Number(v) if *v == 4.0 => Ok(Neighborhood::Four),
-        NumberOrName::Number(v) if *v == 8.0 => Ok(Neighborhood::Eight),
-        NumberOrName::Number(v) if *v == 16.0 => Ok(Neighborhood::Sixteen),
-        NumberOrName::Name(s) if s == "16-8" => Ok(Neighborhood::SixteenEight),
-        NumberOrName::Name(s) if matches!(s.as_str(), "4" | "8" | "16") => {
-            parse_neighborhood(&NumberOrName::Number(s.parse().unwrap()))
-        }
-        other => Err(invalid(format!(
-            "neighborhood must be 4, 8, 16 or \"16-8\", not {}",
-            match other {
-                NumberOrName::Number(v) => v.to_string(),
-                NumberOrName::Name(s) => format!("{s:?}"),
-            }
-        ))),
-    }
+/// An optional name, parsed by the core.
+fn parse<T: FromStr<Err = UnknownName>>(name: &Option<String>) -> Result<Option<T>, UnknownName> {
+    name.as_deref().map(str::parse).transpose()
 }

@@ -1,7 +1,7 @@
 //! The planners. Pure Rust and deterministic: no HTTP, no async runtime, no I/O.
 //!
-//! [`plan`] is the single entry point: it validates the endpoints, runs the chosen algorithm
-//! with reusable [`Scratch`] memory, and measures the search.
+//! [`plan`] is the single entry point: it validates the query and its endpoints, runs the chosen
+//! algorithm with reusable [`Scratch`] memory, and measures the search.
 
 mod adaptive;
 mod astar;
@@ -15,6 +15,8 @@ mod moves16;
 mod open_list;
 mod options;
 mod preset;
+mod query;
+mod query_options;
 mod scratch;
 mod stop;
 
@@ -27,129 +29,18 @@ pub use jump_table::JumpTable;
 pub use moves::{Direction, MoveTable, Neighborhood};
 pub use moves16::{is_legal, toward_target, Move, MOVES};
 pub use options::{
-    turn_penalty_for_angle, AdaptiveFormula, CornerRule, Meeting, OpenListKind, TurnPenalty, Weight,
+    turn_penalty_for_angle, AdaptiveFormula, CornerRule, Meeting, Named, OpenListKind, Smoothing,
+    TurnPenalty, UnknownName, Weight,
 };
-pub use preset::{Preset, Smoothing};
+pub use preset::Preset;
+pub use query::{Algorithm, Query, QueryError};
+pub use query_options::{OptionsError, QueryOptions};
 pub use scratch::{Scratch, BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
 
 use crate::grid::{Cell, Grid};
 use crate::path;
 use std::time::{Duration, Instant};
-
-/// A planning algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum Algorithm {
-    /// A* with the query's heuristic: optimal when the heuristic is admissible.
-    #[default]
-    AStar,
-    /// Dijkstra's algorithm: A* with a zero heuristic, always optimal, expands the most.
-    Dijkstra,
-    /// Wang et al.'s improved A* (Symmetry 2024): A* with the paper's elements switched on by
-    /// a [`Preset`]; not optimal.
-    ImprovedAStar,
-    /// Jump Point Search: optimal like A*, on 8 neighbours without corner cutting, expanding
-    /// only the cells where a shortest path may turn.
-    Jps,
-}
-
-impl Algorithm {
-    /// Every algorithm with its wire name.
-    pub const ALL: [(Algorithm, &'static str); 4] = [
-        (Algorithm::AStar, "astar"),
-        (Algorithm::Dijkstra, "dijkstra"),
-        (Algorithm::ImprovedAStar, "improved_astar"),
-        (Algorithm::Jps, "jps"),
-    ];
-
-    /// The wire name (`"astar"`, `"dijkstra"`).
-    pub fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(a, _)| *a == self).unwrap().1
-    }
-
-    /// The algorithm with this wire name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.iter().find(|(_, n)| *n == name).map(|(a, _)| *a)
-    }
-
-    /// The wire names, comma-separated, for error messages.
-    pub fn known_names() -> String {
-        Self::ALL.map(|(_, n)| n).join(", ")
-    }
-}
-
-/// What to plan: endpoints and search settings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Query {
-    /// Where the path starts.
-    pub start: Cell,
-    /// Where the path ends.
-    pub goal: Cell,
-    /// Which planner runs.
-    pub algorithm: Algorithm,
-    /// Which moves are allowed.
-    pub neighborhood: Neighborhood,
-    /// The A* heuristic; `None` takes [`Heuristic::default_for`] the neighbourhood. Dijkstra
-    /// ignores it.
-    pub heuristic: Option<Heuristic>,
-    /// When a diagonal step may pass between two cells.
-    pub corner_rule: CornerRule,
-    /// The open list's data structure.
-    pub open_list: OpenListKind,
-    /// The weight on the heuristic.
-    pub weight: Weight,
-    /// The paper's turn penalty t(θ), if any.
-    pub turn_penalty: Option<TurnPenalty>,
-    /// Bidirectional search with this stopping rule, if any.
-    pub bidirectional: Option<Meeting>,
-    /// Post-processing of the found path.
-    pub smoothing: Smoothing,
-    /// Whether to return the expanded cells (for pictures).
-    pub record_expanded: bool,
-}
-
-impl Query {
-    /// Optimal A* on eight neighbours with the octile heuristic.
-    pub fn new(start: Cell, goal: Cell) -> Self {
-        Self {
-            start,
-            goal,
-            algorithm: Algorithm::AStar,
-            neighborhood: Neighborhood::Eight,
-            heuristic: None,
-            corner_rule: CornerRule::NoCut,
-            open_list: OpenListKind::Heap,
-            weight: Weight::One,
-            turn_penalty: None,
-            bidirectional: None,
-            smoothing: Smoothing::None,
-            record_expanded: false,
-        }
-    }
-
-    /// The heuristic the search really uses.
-    pub fn effective_heuristic(&self) -> Heuristic {
-        match self.algorithm {
-            Algorithm::Dijkstra => Heuristic::Zero,
-            Algorithm::Jps => Heuristic::Octile,
-            Algorithm::AStar | Algorithm::ImprovedAStar => self
-                .heuristic
-                .unwrap_or(Heuristic::default_for(self.neighborhood)),
-        }
-    }
-
-    /// Whether the result is guaranteed to be a shortest path.
-    ///
-    /// That takes an admissible heuristic, weight 1, no turn penalty, the full neighbourhood (the
-    /// 16-8 pruning can skip the best move) and, if bidirectional, the optimal stopping rule.
-    pub fn is_optimal(&self) -> bool {
-        self.effective_heuristic().is_admissible(self.neighborhood)
-            && self.weight.is_one()
-            && self.turn_penalty.is_none()
-            && self.neighborhood != Neighborhood::SixteenEight
-            && matches!(self.bidirectional, None | Some(Meeting::Optimal))
-    }
-}
 
 /// Work done by one search.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -225,6 +116,9 @@ pub enum PlanError {
     /// The caller cancelled the search.
     #[error("the search was cancelled")]
     Cancelled(SearchStats),
+    /// The query combines settings no planner honours ([`Query::validate`]).
+    #[error(transparent)]
+    InvalidQuery(#[from] QueryError),
 }
 
 /// Plans a path on `grid` as `query` asks.
@@ -268,6 +162,7 @@ pub fn plan_into(
     stop: &Stop,
     out: &mut Plan,
 ) -> Result<(), PlanError> {
+    query.validate()?;
     validate_endpoints(grid, query)?;
     // The caller's buffer becomes the one the search writes into; the scratch keeps whichever
     // buffer is not returned, so the two trade places query by query without allocating.
@@ -287,7 +182,7 @@ pub fn plan_into(
             ..Found::default()
         }
     } else if query.algorithm == Algorithm::Jps {
-        let moves = MoveTable::new(grid, Neighborhood::Eight);
+        let moves = MoveTable::new(grid, query.neighborhood);
         let mut counts = Counts::default();
         let outcome = jps::jps(
             grid,

@@ -1,6 +1,12 @@
 //! The switchable elements of Wang et al.'s improved A* (Symmetry 2024, 16(10):1311), each
 //! usable on its own with any planner. Section and equation numbers refer to the paper;
 //! "§" numbers refer to `../shared/paper/RECONSTRUCTION.md`, which decodes its garbled equations.
+//!
+//! The names of every option's values, and their parsing, are in `options/names.rs`.
+
+mod names;
+
+pub use names::{Named, UnknownName};
 
 /// When a diagonal step may pass between two cells.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -83,6 +89,19 @@ pub enum Meeting {
     /// When the best meeting cost μ is no larger than the smallest `f` on either side; with an
     /// admissible, consistent heuristic that is A*'s optimal cost.
     Optimal,
+}
+
+/// What is done with the found path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Smoothing {
+    /// The cell path as found.
+    #[default]
+    None,
+    /// Co-linear node removal (Eq. 14): drop the middle node of every collinear triple.
+    Collinear,
+    /// Co-linear removal, then a cubic Bezier (Eq. 15) at each turning point, shrunk wherever it
+    /// would touch a blocked cell.
+    Bezier,
 }
 
 /// The turn penalty for an angle in degrees: quantised to 22.5°, then θ / 90.

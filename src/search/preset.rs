@@ -2,21 +2,9 @@
 
 use super::{
     AdaptiveFormula, Algorithm, CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Query,
-    TurnPenalty, Weight,
+    Smoothing, TurnPenalty, Weight,
 };
-
-/// What is done with the found path.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum Smoothing {
-    /// The cell path as found.
-    #[default]
-    None,
-    /// Co-linear node removal (Eq. 14): drop the middle node of every collinear triple.
-    Collinear,
-    /// Co-linear removal, then a cubic Bezier (Eq. 15) at each turning point, shrunk wherever it
-    /// would touch a blocked cell.
-    Bezier,
-}
+use crate::grid::Cell;
 
 /// A bundle of settings for `improved_astar`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -34,18 +22,11 @@ pub enum Preset {
 }
 
 impl Preset {
-    /// Every preset with its wire name.
-    pub const ALL: [(Preset, &'static str); 2] =
-        [(Preset::Paper, "paper"), (Preset::Balanced, "balanced")];
-
     /// The settings of this preset for a query from `start` to `goal`.
-    pub fn query(self, start: crate::grid::Cell, goal: crate::grid::Cell) -> Query {
-        let base = Query {
-            algorithm: Algorithm::ImprovedAStar,
-            ..Query::new(start, goal)
-        };
+    pub fn query(self, start: Cell, goal: Cell) -> Query {
         match self {
             Preset::Paper => Query {
+                algorithm: Algorithm::ImprovedAStar,
                 neighborhood: Neighborhood::SixteenEight,
                 corner_rule: CornerRule::Paper,
                 heuristic: Some(Heuristic::Manhattan),
@@ -53,12 +34,12 @@ impl Preset {
                 turn_penalty: Some(TurnPenalty::Bearing),
                 bidirectional: Some(Meeting::FirstMeeting),
                 open_list: OpenListKind::Heap,
-                smoothing: super::Smoothing::Bezier,
-                ..base
+                smoothing: Smoothing::Bezier,
+                ..Query::new(start, goal)
             },
             Preset::Balanced => Query {
                 algorithm: Algorithm::Jps,
-                smoothing: super::Smoothing::Bezier,
+                smoothing: Smoothing::Bezier,
                 ..Query::new(start, goal)
             },
         }

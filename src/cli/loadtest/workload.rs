@@ -5,8 +5,8 @@
 //! carry, so that an error answer under load is the server's doing and never the workload's.
 
 use crate::grid::{random_map, Cell, Grid};
-use crate::search::{plan, Query, Scratch, Stop};
-use serde_json::{json, Value};
+use crate::search::{plan, Query, QueryOptions, Scratch, Stop, Weight};
+use serde_json::{json, Map, Value};
 
 /// Share of blocked cells in the generated maps: enough obstacles that paths bend, few enough
 /// that a random pair 20 cells apart is usually connected.
@@ -107,6 +107,46 @@ pub fn pairs(
     })
 }
 
+/// The options of `POST /plan` that `options` gives, as the JSON object of a request body: each
+/// value under its core name, the neighbourhood and a fixed weight as JSON numbers.
+pub fn options_json(options: &QueryOptions) -> Value {
+    let name = |name: Option<&'static str>| name.map(Value::from);
+    let neighborhood = options.neighborhood.map(|n| match n.name().parse::<u32>() {
+        Ok(moves) => json!(moves),
+        Err(_) => json!(n.name()),
+    });
+    let weight = options.heuristic_weight.map(|w| match (w, w.name()) {
+        (_, Some(name)) => json!(name),
+        (Weight::Fixed(w), None) => json!(w),
+        (_, None) => json!(1.0),
+    });
+    let fields = [
+        ("algorithm", name(options.algorithm.map(|a| a.name()))),
+        ("preset", name(options.preset.map(|p| p.name()))),
+        ("neighborhood", neighborhood),
+        ("heuristic", name(options.heuristic.map(|h| h.name()))),
+        ("corner_rule", name(options.corner_rule.map(|c| c.name()))),
+        ("heuristic_weight", weight),
+        (
+            "adaptive_formula",
+            name(options.adaptive_formula.map(|f| f.name())),
+        ),
+        (
+            "turn_penalty",
+            name(options.turn_penalty.map(crate::search::Named::name)),
+        ),
+        ("bidirectional", options.bidirectional.map(Value::from)),
+        ("meeting", name(options.meeting.map(|m| m.name()))),
+        ("open_list", name(options.open_list.map(|o| o.name()))),
+        ("smoothing", name(options.smoothing.map(|s| s.name()))),
+    ];
+    let object: Map<String, Value> = fields
+        .into_iter()
+        .filter_map(|(key, value)| Some((key.to_string(), value?)))
+        .collect();
+    Value::Object(object)
+}
+
 /// The `POST /plan` body for one pair: `options` (a JSON object) plus map id, start and goal.
 pub fn plan_body(options: &Value, map_id: &str, (start, goal): (Cell, Cell)) -> Vec<u8> {
     let mut body = options.clone();
@@ -135,10 +175,51 @@ mod tests {
             let d = (f64::from(s.x) - f64::from(g.x)).hypot(f64::from(s.y) - f64::from(g.y));
             assert!((17.0..=23.0).contains(&d), "{s:?} -> {g:?} is {d} apart");
         }
-        let body = plan_body(&json!({"algorithm": "jps"}), "m", found[0]);
+        let jps = QueryOptions {
+            algorithm: Some(crate::search::Algorithm::Jps),
+            ..QueryOptions::default()
+        };
+        let body = plan_body(&options_json(&jps), "m", found[0]);
         let value: Value = serde_json::from_slice(&body).unwrap();
         assert_eq!(value["algorithm"], "jps");
         assert_eq!(value["map_id"], "m");
         assert_eq!(value["start"]["x"], found[0].0.x);
+    }
+
+    #[test]
+    fn options_become_the_wire_forms_of_post_plan() {
+        use crate::search::{
+            AdaptiveFormula, Algorithm, Meeting, Neighborhood, Preset, Smoothing, TurnPenalty,
+        };
+        assert_eq!(options_json(&QueryOptions::default()), json!({}));
+        let options = QueryOptions {
+            algorithm: Some(Algorithm::ImprovedAStar),
+            preset: Some(Preset::Paper),
+            neighborhood: Some(Neighborhood::Eight),
+            heuristic_weight: Some(Weight::Adaptive(AdaptiveFormula::default())),
+            adaptive_formula: Some(AdaptiveFormula::ExpLOverPPlusV),
+            turn_penalty: Some(None),
+            bidirectional: Some(true),
+            meeting: Some(Meeting::Optimal),
+            smoothing: Some(Smoothing::Collinear),
+            ..QueryOptions::default()
+        };
+        assert_eq!(
+            options_json(&options),
+            json!({"algorithm": "improved_astar", "preset": "paper", "neighborhood": 8,
+                "heuristic_weight": "adaptive", "adaptive_formula": "exp_l_over_p_plus_v",
+                "turn_penalty": "none", "bidirectional": true, "meeting": "optimal",
+                "smoothing": "collinear"})
+        );
+        let options = QueryOptions {
+            neighborhood: Some(Neighborhood::SixteenEight),
+            heuristic_weight: Some(Weight::Fixed(1.5)),
+            turn_penalty: Some(Some(TurnPenalty::Heading)),
+            ..QueryOptions::default()
+        };
+        assert_eq!(
+            options_json(&options),
+            json!({"neighborhood": "16-8", "heuristic_weight": 1.5, "turn_penalty": "heading"})
+        );
     }
 }
