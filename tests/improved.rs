@@ -2,40 +2,21 @@
 //! corner rule, bidirectional `optimal` equal to A*, the general planner equal to the fast one
 //! where both are optimal, and the 16-8 fallback finding paths the pruned neighbourhood misses.
 
+mod common;
+
+use common::{check_cells, plan_on, plan_with, Rules};
 use gridplan::grid::random_map;
 use gridplan::grid::{Cell, Grid};
 use gridplan::search::{
-    is_legal, plan, CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Preset, Query,
-    Scratch, Stop, TurnPenalty, Weight, MOVES,
+    CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Preset, Query, Scratch, Stop,
+    TurnPenalty, Weight,
 };
 
-/// Checks every step of `path` is one legal move of `neighborhood` under `rule`.
+/// Checks every step of `path` is one legal move of the query's neighbourhood under its corner
+/// rule, with the harness's checker (which shares no move code with the planners).
 fn assert_legal(grid: &Grid, path: &[Cell], q: &Query) {
-    assert_eq!(path.first(), Some(&q.start));
-    assert_eq!(path.last(), Some(&q.goal));
-    let count = match q.neighborhood {
-        Neighborhood::Four => 4,
-        Neighborhood::Eight => 8,
-        _ => 16,
-    };
-    for w in path.windows(2) {
-        let (dx, dy) = (w[1].x as i32 - w[0].x as i32, w[1].y as i32 - w[0].y as i32);
-        let m = MOVES[..count]
-            .iter()
-            .find(|m| (m.dx, m.dy) == (dx, dy))
-            .unwrap_or_else(|| {
-                panic!(
-                    "{:?} -> {:?} is not a move of {:?}",
-                    w[0], w[1], q.neighborhood
-                )
-            });
-        assert!(
-            is_legal(grid, w[0].x as i64, w[0].y as i64, *m, q.corner_rule),
-            "{:?} -> {:?} is illegal under {:?}",
-            w[0],
-            w[1],
-            q.corner_rule
-        );
+    if let Err(why) = check_cells(grid, path, q.start, q.goal, Rules::of(q)) {
+        panic!("{q:?}: {why}");
     }
 }
 
@@ -49,7 +30,7 @@ fn grids() -> impl Iterator<Item = (Grid, Cell, Cell)> {
 }
 
 fn cost(grid: &Grid, q: &Query, scratch: &mut Scratch) -> Option<f64> {
-    plan(grid, q, scratch, &Stop::never()).ok().map(|p| {
+    plan_with(grid, q, scratch, &Stop::never()).ok().map(|p| {
         assert_legal(grid, &p.path, q);
         p.cost
     })
@@ -154,7 +135,7 @@ fn fallback_finds_paths_the_pruned_neighbourhood_misses() {
         neighborhood: Neighborhood::SixteenEight,
         ..Query::new(Cell::new(6, 3), Cell::new(9, 3))
     };
-    let plan = plan(&grid, &q, &mut Scratch::default(), &Stop::never()).unwrap();
+    let plan = plan_on(&grid, &q).unwrap();
     assert!(plan.fallback_used);
     assert_legal(&grid, &plan.path, &q);
 }

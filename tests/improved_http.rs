@@ -1,48 +1,23 @@
 //! `POST /plan` with the paper's options (issue 3): presets, every option's wire form and its
-//! errors, the response additions, and the SVG picture.
+//! errors, the response additions, and the SVG picture; through the harness's in-process
+//! client (`tests/common/api.rs`).
+
+mod common;
 
 use axum::body::Body;
 use axum::http::{header, Request, StatusCode};
+use common::Api;
 use gridplan::config::ServeConfig;
-use gridplan::http::{router, AppService, AppState};
-use http_body_util::BodyExt;
 use serde_json::{json, Value};
-use tower::ServiceExt;
 
-fn app() -> (AppState, AppService) {
-    let state = AppState::new(ServeConfig {
+/// A ready service with one plan worker.
+fn app() -> Api {
+    let api = Api::new(ServeConfig {
         max_concurrent_plans: Some(1),
         ..ServeConfig::default()
     });
-    state.set_ready();
-    (state.clone(), router(state))
-}
-
-async fn post_plan(app: &AppService, uri: &str, body: Value) -> (StatusCode, String, Vec<u8>) {
-    let response = app
-        .clone()
-        .oneshot(
-            Request::post(uri)
-                .header(header::CONTENT_TYPE, "application/json")
-                .body(Body::from(body.to_string()))
-                .unwrap(),
-        )
-        .await
-        .unwrap();
-    let status = response.status();
-    let content_type = response
-        .headers()
-        .get(header::CONTENT_TYPE)
-        .map(|v| v.to_str().unwrap().to_string())
-        .unwrap_or_default();
-    let bytes = response
-        .into_body()
-        .collect()
-        .await
-        .unwrap()
-        .to_bytes()
-        .to_vec();
-    (status, content_type, bytes)
+    api.state.set_ready();
+    api
 }
 
 /// A 30 × 30 map with scattered obstacles and free corners.
@@ -74,15 +49,12 @@ fn request(extra: Value) -> Value {
 
 #[tokio::test]
 async fn improved_astar_paper_preset_reports_everything() {
-    let (_, app) = app();
-    let (status, _, body) = post_plan(
-        &app,
-        "/plan",
-        request(json!({"algorithm": "improved_astar"})),
-    )
-    .await;
-    assert_eq!(status, StatusCode::OK, "{}", String::from_utf8_lossy(&body));
-    let v: Value = serde_json::from_slice(&body).unwrap();
+    let app = app();
+    let reply = app
+        .plan(&request(json!({"algorithm": "improved_astar"})))
+        .await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", reply.text());
+    let v = reply.json();
     assert_eq!(v["algorithm"], "improved_astar");
     assert_eq!(v["optimal"], false);
     let stats = &v["stats"];
@@ -103,34 +75,30 @@ async fn improved_astar_paper_preset_reports_everything() {
 
 #[tokio::test]
 async fn balanced_preset_and_explicit_options_override_the_preset() {
-    let (_, app) = app();
-    let (status, _, body) = post_plan(
-        &app,
-        "/plan",
-        request(json!({"algorithm": "improved_astar", "preset": "balanced"})),
-    )
-    .await;
-    assert_eq!(status, StatusCode::OK);
-    let balanced: Value = serde_json::from_slice(&body).unwrap();
+    let app = app();
+    let reply = app
+        .plan(&request(
+            json!({"algorithm": "improved_astar", "preset": "balanced"}),
+        ))
+        .await;
+    assert_eq!(reply.status, StatusCode::OK);
+    let balanced = reply.json();
     assert!(balanced["stats"].get("meeting_node").is_none());
     // The paper preset without bidirectional search and without smoothing.
-    let (status, _, body) = post_plan(
-        &app,
-        "/plan",
-        request(
+    let reply = app
+        .plan(&request(
             json!({"algorithm": "improved_astar", "bidirectional": false, "smoothing": "none"}),
-        ),
-    )
-    .await;
-    assert_eq!(status, StatusCode::OK);
-    let v: Value = serde_json::from_slice(&body).unwrap();
+        ))
+        .await;
+    assert_eq!(reply.status, StatusCode::OK);
+    let v = reply.json();
     assert!(v["stats"].get("meeting_node").is_none());
     assert!(v.get("smoothed").is_none() && v.get("waypoints").is_none());
 }
 
 #[tokio::test]
 async fn every_option_is_accepted_with_astar() {
-    let (_, app) = app();
+    let app = app();
     for extra in [
         json!({"neighborhood": 16}),
         json!({"neighborhood": "16-8"}),
@@ -144,34 +112,25 @@ async fn every_option_is_accepted_with_astar() {
         json!({"smoothing": "collinear"}),
         json!({"smoothing": "bezier"}),
     ] {
-        let (status, _, body) = post_plan(&app, "/plan", request(extra.clone())).await;
-        assert_eq!(
-            status,
-            StatusCode::OK,
-            "{extra}: {}",
-            String::from_utf8_lossy(&body)
-        );
+        let reply = app.plan(&request(extra.clone())).await;
+        assert_eq!(reply.status, StatusCode::OK, "{extra}: {}", reply.text());
     }
     // Optimal modes stay optimal and agree.
     let cost = |v: &Value| v["stats"]["path_cost"].as_f64().unwrap();
-    let (_, _, a) = post_plan(&app, "/plan", request(json!({}))).await;
-    let (_, _, b) = post_plan(
-        &app,
-        "/plan",
-        request(json!({"bidirectional": true, "meeting": "optimal"})),
-    )
-    .await;
-    let (a, b): (Value, Value) = (
-        serde_json::from_slice(&a).unwrap(),
-        serde_json::from_slice(&b).unwrap(),
-    );
+    let a = app.plan(&request(json!({}))).await.json();
+    let b = app
+        .plan(&request(
+            json!({"bidirectional": true, "meeting": "optimal"}),
+        ))
+        .await
+        .json();
     assert_eq!(b["optimal"], true);
     assert!((cost(&a) - cost(&b)).abs() < 1e-9);
 }
 
 #[tokio::test]
 async fn bad_option_values_are_invalid_requests() {
-    let (_, app) = app();
+    let app = app();
     for extra in [
         json!({"neighborhood": 6}),
         json!({"neighborhood": "16-4"}),
@@ -187,30 +146,28 @@ async fn bad_option_values_are_invalid_requests() {
         json!({"algorithm": "improved_astar", "preset": "fast"}),
         json!({"inflate": 1000}),
     ] {
-        let (status, _, body) = post_plan(&app, "/plan", request(extra.clone())).await;
-        assert_eq!(status, StatusCode::BAD_REQUEST, "{extra}");
-        let v: Value = serde_json::from_slice(&body).unwrap();
-        assert_eq!(v["code"], "invalid_request", "{extra}");
+        let reply = app.plan(&request(extra.clone())).await;
+        assert_eq!(reply.status, StatusCode::BAD_REQUEST, "{extra}");
+        assert_eq!(reply.json()["code"], "invalid_request", "{extra}");
     }
 }
 
 #[tokio::test]
 async fn inflation_blocks_cells_near_obstacles() {
-    let (_, app) = app();
+    let app = app();
     // A cell next to an obstacle is free on the map but blocked after inflating by 1; one
     // diagonally off it (distance √2) stays free.
     let rows = json!({"rows": [".....", ".@...", ".....", "....."]});
     let body =
         json!({"map": rows, "start": {"x": 1, "y": 0}, "goal": {"x": 4, "y": 3}, "inflate": 1});
-    let (status, _, body) = post_plan(&app, "/plan", body).await;
-    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY);
-    let v: Value = serde_json::from_slice(&body).unwrap();
-    assert_eq!(v["code"], "start_blocked");
+    let reply = app.plan(&body).await;
+    assert_eq!(reply.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(reply.json()["code"], "start_blocked");
     let body =
         json!({"map": rows, "start": {"x": 0, "y": 3}, "goal": {"x": 4, "y": 0}, "inflate": 1});
-    let (status, _, body) = post_plan(&app, "/plan", body).await;
-    assert_eq!(status, StatusCode::OK);
-    let v: Value = serde_json::from_slice(&body).unwrap();
+    let reply = app.plan(&body).await;
+    assert_eq!(reply.status, StatusCode::OK);
+    let v = reply.json();
     for p in v["path"].as_array().unwrap() {
         let (x, y) = (p["x"].as_i64().unwrap(), p["y"].as_i64().unwrap());
         assert!(
@@ -222,45 +179,45 @@ async fn inflation_blocks_cells_near_obstacles() {
 
 #[tokio::test]
 async fn svg_pictures_by_query_or_accept_header() {
-    let (_, app) = app();
-    let (status, content_type, body) = post_plan(
-        &app,
-        "/plan?format=svg",
-        request(json!({"algorithm": "improved_astar"})),
-    )
-    .await;
-    assert_eq!(status, StatusCode::OK);
-    assert_eq!(content_type, "image/svg+xml");
-    let text = String::from_utf8(body).unwrap();
+    let app = app();
+    let reply = app
+        .post_json(
+            "/plan?format=svg",
+            &request(json!({"algorithm": "improved_astar"})),
+        )
+        .await;
+    assert_eq!(reply.status, StatusCode::OK);
+    assert_eq!(reply.header("content-type"), Some("image/svg+xml"));
+    let text = reply.text();
     assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
-    let response = app
-        .clone()
-        .oneshot(
+    let reply = app
+        .send(
             Request::post("/plan")
                 .header(header::ACCEPT, "image/svg+xml")
                 .body(Body::from(request(json!({})).to_string()))
                 .unwrap(),
         )
-        .await
-        .unwrap();
-    assert_eq!(response.headers()[header::CONTENT_TYPE], "image/svg+xml");
+        .await;
+    assert_eq!(reply.header("content-type"), Some("image/svg+xml"));
     for bad in ["/plan?format=png", "/plan?format=svg&colour=red"] {
-        let (status, _, _) = post_plan(&app, bad, request(json!({}))).await;
-        assert_eq!(status, StatusCode::BAD_REQUEST, "{bad}");
+        let reply = app.post_json(bad, &request(json!({}))).await;
+        assert_eq!(reply.status, StatusCode::BAD_REQUEST, "{bad}");
     }
-    let (_, content_type, _) =
-        post_plan(&app, "/plan?format=svg&format=json", request(json!({}))).await;
-    assert!(content_type.starts_with("application/json"));
+    let reply = app
+        .post_json("/plan?format=svg&format=json", &request(json!({})))
+        .await;
+    assert!(reply
+        .header("content-type")
+        .is_some_and(|t| t.starts_with("application/json")));
 }
 
 #[tokio::test]
 async fn jps_plans_optimally_and_refuses_options_it_cannot_honour() {
-    let (_, app) = app();
-    let (status, _, body) = post_plan(&app, "/plan", request(json!({"algorithm": "jps"}))).await;
-    assert_eq!(status, StatusCode::OK);
-    let jps: Value = serde_json::from_slice(&body).unwrap();
-    let (_, _, body) = post_plan(&app, "/plan", request(json!({}))).await;
-    let astar: Value = serde_json::from_slice(&body).unwrap();
+    let app = app();
+    let reply = app.plan(&request(json!({"algorithm": "jps"}))).await;
+    assert_eq!(reply.status, StatusCode::OK);
+    let jps = reply.json();
+    let astar = app.plan(&request(json!({}))).await.json();
     assert_eq!(jps["optimal"], true);
     let cost = |v: &Value| v["stats"]["path_cost"].as_f64().unwrap();
     assert!((cost(&jps) - cost(&astar)).abs() < 1e-9);
@@ -270,14 +227,11 @@ async fn jps_plans_optimally_and_refuses_options_it_cannot_honour() {
         json!({"algorithm": "jps", "heuristic": "zero"}),
         json!({"algorithm": "jps", "bidirectional": true}),
     ] {
-        let (status, _, _) = post_plan(&app, "/plan", request(extra.clone())).await;
-        assert_eq!(status, StatusCode::BAD_REQUEST, "{extra}");
+        let reply = app.plan(&request(extra.clone())).await;
+        assert_eq!(reply.status, StatusCode::BAD_REQUEST, "{extra}");
     }
-    let (status, _, _) = post_plan(
-        &app,
-        "/plan",
-        request(json!({"algorithm": "jps", "smoothing": "bezier"})),
-    )
-    .await;
-    assert_eq!(status, StatusCode::OK);
+    let reply = app
+        .plan(&request(json!({"algorithm": "jps", "smoothing": "bezier"})))
+        .await;
+    assert_eq!(reply.status, StatusCode::OK);
 }

@@ -2,9 +2,14 @@
 //! path (no corner cut), and the published optimal length on a sample of every Moving AI map —
 //! both with online jumps and with the map's precomputed jump table.
 
-use gridplan::grid::{parse_movingai, random_map, Cell, Grid, MapLimits};
-use gridplan::path::check_path;
-use gridplan::scen::{parse_scen, run_scenarios};
+mod common;
+
+// The harness's independent checker and shared Moving AI loader, under the names these tests
+// have always used.
+use common::check_cells as check_path;
+use common::movingai::{load as movingai, MAPS};
+use gridplan::grid::{random_map, Cell, Grid};
+use gridplan::scen::run_scenarios;
 use gridplan::search::{plan, Algorithm, Neighborhood, Query, Scratch, Stop};
 
 fn jps(start: Cell, goal: Cell) -> Query {
@@ -83,33 +88,9 @@ fn jps_jumps_through_open_space() {
     assert_eq!(p.path.len(), 300);
 }
 
-fn movingai(name: &str) -> (Grid, Vec<gridplan::scen::Scenario>) {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/movingai");
-    let text = std::fs::read_to_string(format!("{dir}/{name}.map")).unwrap();
-    let scen = std::fs::read_to_string(format!("{dir}/{name}.map.scen")).unwrap();
-    (
-        parse_movingai(&text, &MapLimits::default()).unwrap(),
-        parse_scen(&scen).unwrap(),
-    )
-}
-
 #[test]
 fn jps_matches_the_published_optimal_lengths() {
-    for name in [
-        "arena",
-        "den201d",
-        "den312d",
-        "AR0500SR",
-        "Boston_0_256",
-        "Paris_1_512",
-        "Boston_0_1024",
-        "random512-10-0",
-        "random512-20-0",
-        "random512-40-0",
-        "maze512-4-6",
-        "maze512-32-9",
-        "8room_000",
-    ] {
+    for name in MAPS {
         let (grid, scenarios) = movingai(name);
         let mut tabled = grid.clone();
         assert!(tabled.prepare_jump_table().is_some(), "{name} gets a table");

@@ -1,15 +1,19 @@
 //! The optimal planners' memory promises, checked rather than claimed:
 //!
-//! - after warm-up, an `astar`, `dijkstra` or `jps` query through [`plan_into`] makes no heap
+//! - after warm-up, an `astar`, `dijkstra` or `jps` query through `plan_into` makes no heap
 //!   allocation at all (a counting global allocator sees every one);
 //! - a worker's search memory stays within 12 bytes per map cell, open list and path buffer
 //!   included, on every Moving AI map of 256 × 256 cells or more.
 //!
 //! The allocator counts per thread, so the test harness's own threads do not disturb the count.
 
-use gridplan::grid::{parse_movingai, Grid, MapLimits};
-use gridplan::scen::{matches_optimal, parse_scen, Scenario};
-use gridplan::search::{plan_into, Algorithm, Plan, Query, Scratch, Stop, BYTES_PER_CELL};
+mod common;
+
+use common::movingai::{self, MAPS};
+use common::plan_reusing;
+use gridplan::grid::Grid;
+use gridplan::scen::{matches_optimal, Scenario};
+use gridplan::search::{Algorithm, Plan, Query, Scratch, BYTES_PER_CELL};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -55,35 +59,10 @@ fn allocations() -> u64 {
     ALLOCATIONS.with(Cell::get)
 }
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/movingai");
-
-const MAPS: [&str; 13] = [
-    "8room_000",
-    "AR0500SR",
-    "Boston_0_1024",
-    "Boston_0_256",
-    "Paris_1_512",
-    "arena",
-    "den201d",
-    "den312d",
-    "maze512-32-9",
-    "maze512-4-6",
-    "random512-10-0",
-    "random512-20-0",
-    "random512-40-0",
-];
-
-/// A map and `n` of its scenarios spread over the file (rows come in bucket order).
+/// A map and `n` of its scenarios spread over the file.
 fn load(name: &str, n: usize) -> (Grid, Vec<Scenario>) {
-    let read = |file: String| {
-        std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("cannot read {file}: {e}"))
-    };
-    let grid = parse_movingai(&read(format!("{DATA}/{name}.map")), &MapLimits::default())
-        .unwrap_or_else(|e| panic!("{name}.map: {e}"));
-    let all = parse_scen(&read(format!("{DATA}/{name}.map.scen"))).unwrap();
-    let n = n.min(all.len());
-    let picked = (0..n).map(|i| all[i * all.len() / n].clone()).collect();
-    (grid, picked)
+    let (grid, all) = movingai::load(name);
+    (grid, movingai::spread(&all, n))
 }
 
 fn query(s: &Scenario, algorithm: Algorithm) -> Query {
@@ -103,7 +82,7 @@ fn run_all(
 ) -> u64 {
     let before = allocations();
     for s in scenarios {
-        plan_into(grid, &query(s, algorithm), scratch, &Stop::never(), out)
+        plan_reusing(grid, &query(s, algorithm), scratch, out)
             .unwrap_or_else(|e| panic!("{algorithm:?} {:?} -> {:?}: {e}", s.start, s.goal));
         assert!(
             matches_optimal(out.cost, s.optimal),

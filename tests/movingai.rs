@@ -23,57 +23,18 @@
 //! was compiling); single-threaded it took 302 s. The two 512 × 512 mazes are two thirds of
 //! that: `maze512-4-6` alone (13 720 rows) runs for 140–160 s, which bounds the wall time.
 
-use gridplan::grid::{parse_movingai, Cell, Grid, MapLimits};
-use gridplan::path::check_path;
-use gridplan::scen::{matches_optimal, parse_scen, run_scenarios, RunSummary, Scenario};
-use gridplan::search::{plan, Algorithm, Neighborhood, Query, Scratch, Stop};
-use std::f64::consts::SQRT_2;
+mod common;
+
+use common::movingai::{load, DATA, MAPS};
+use common::{check_cells, plan_with, run_scenarios_on};
+use gridplan::grid::Cell;
+use gridplan::scen::{matches_optimal, RunSummary, Scenario};
+use gridplan::search::{Algorithm, Neighborhood, Query, Scratch, Stop};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Where the benchmark files live, next to the project rather than inside it.
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/movingai");
-
-/// The 13 maps, slowest first by their measured full-run time, so that the full run's workers
-/// start on the two mazes (two thirds of all search time) instead of finding them last.
-const MAPS: [&str; 13] = [
-    "maze512-4-6",
-    "maze512-32-9",
-    "Boston_0_1024",
-    "random512-40-0",
-    "8room_000",
-    "random512-20-0",
-    "Paris_1_512",
-    "random512-10-0",
-    "Boston_0_256",
-    "AR0500SR",
-    "den312d",
-    "arena",
-    "den201d",
-];
-
 /// The maps under 100 000 cells, where Dijkstra's full-disc expansion stays cheap.
 const SMALL_MAPS: [&str; 5] = ["den201d", "arena", "den312d", "Boston_0_256", "AR0500SR"];
-
-/// A map and all of its scenarios, checked to agree on the map's size.
-fn load(name: &str) -> (Grid, Vec<Scenario>) {
-    let read = |file: String| {
-        std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("cannot read {file}: {e}"))
-    };
-    let grid = parse_movingai(&read(format!("{DATA}/{name}.map")), &MapLimits::default())
-        .unwrap_or_else(|e| panic!("{name}.map: {e}"));
-    let scenarios =
-        parse_scen(&read(format!("{DATA}/{name}.map.scen"))).unwrap_or_else(|e| panic!("{e}"));
-    assert!(!scenarios.is_empty(), "{name}: no scenarios");
-    for s in &scenarios {
-        assert_eq!(
-            (s.width, s.height),
-            (grid.width(), grid.height()),
-            "{name}: a scenario row is for another map size"
-        );
-    }
-    (grid, scenarios)
-}
 
 fn template(algorithm: Algorithm) -> Query {
     let mut q = Query::new(Cell::new(0, 0), Cell::new(0, 0));
@@ -123,7 +84,7 @@ const DIJKSTRA_EVERY: usize = 2;
 fn astar_sample(name: &str) {
     let (grid, scenarios) = load(name);
     let sample = every(&scenarios, SAMPLE_EVERY, 0);
-    let summary = run_scenarios(&grid, &sample, &template(Algorithm::AStar));
+    let summary = run_scenarios_on(&grid, &sample, &template(Algorithm::AStar));
     report(name, "astar", &summary);
     assert_no_mismatch(name, &summary);
 }
@@ -135,22 +96,10 @@ fn legal_paths(name: &str) {
     let mut scratch = Scratch::default();
     for (i, s) in every(&scenarios, PATH_EVERY, PATH_FIRST).iter().enumerate() {
         let query = Query::new(s.start, s.goal);
-        let p = plan(&grid, &query, &mut scratch, &Stop::never())
+        let p = plan_with(&grid, &query, &mut scratch, &Stop::never())
             .unwrap_or_else(|e| panic!("{name} sample {i} {:?} -> {:?}: {e}", s.start, s.goal));
-        if let Err(why) = check_path(&grid, &p.path, s.start, s.goal, Neighborhood::Eight) {
-            panic!("{name} sample {i}: illegal path: {why}");
-        }
-        let steps: f64 = p
-            .path
-            .windows(2)
-            .map(|w| {
-                if w[0].x != w[1].x && w[0].y != w[1].y {
-                    SQRT_2
-                } else {
-                    1.0
-                }
-            })
-            .sum();
+        let steps = check_cells(&grid, &p.path, s.start, s.goal, Neighborhood::Eight)
+            .unwrap_or_else(|why| panic!("{name} sample {i}: illegal path: {why}"));
         assert!(
             (p.cost - steps).abs() <= 1e-9 * steps.max(1.0),
             "{name} sample {i}: cost {} but the steps sum to {steps}",
@@ -231,7 +180,7 @@ fn dijkstra_matches_published_optimum_on_small_maps() {
     for name in SMALL_MAPS {
         let (grid, scenarios) = load(name);
         let sample = every(&scenarios, DIJKSTRA_EVERY, 1);
-        let summary = run_scenarios(&grid, &sample, &template(Algorithm::Dijkstra));
+        let summary = run_scenarios_on(&grid, &sample, &template(Algorithm::Dijkstra));
         report(name, "dijkstra", &summary);
         assert_no_mismatch(name, &summary);
     }
@@ -258,7 +207,8 @@ fn astar_matches_every_scenario() {
                         let next = queue.lock().unwrap().pop();
                         let Some(name) = next else { break };
                         let (grid, scenarios) = load(name);
-                        let summary = run_scenarios(&grid, &scenarios, &template(Algorithm::AStar));
+                        let summary =
+                            run_scenarios_on(&grid, &scenarios, &template(Algorithm::AStar));
                         report(name, "astar", &summary);
                         done.push((name.to_string(), summary));
                     }

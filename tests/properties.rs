@@ -3,9 +3,11 @@
 //! The core is fast because of several tricks — a bitset grid read three bits at a time, a
 //! lookup table that folds in the corner rule, exact packed `a + b·√2` costs, a radix-heap open
 //! list, and scratch memory reused through generation stamps. Each trick can be wrong on some
-//! odd grid shape without any hand-written example noticing. The reference below is slow and
-//! plain (a `BinaryHeap` on `f64`, reading a `Vec<bool>` rather than the `Grid`), so it shares
-//! none of those tricks; random grids compared against it find what examples miss.
+//! odd grid shape without any hand-written example noticing. The reference Dijkstra and the
+//! path checker of the harness (`tests/common/check.rs`) are slow and plain (a `BinaryHeap`,
+//! moves written out from the rules), and here they read each case's `Vec<bool>` rather than
+//! the `Grid`, so they share none of those tricks; random grids compared against them find
+//! what examples miss.
 //!
 //! Queries with options beyond the plain 4/8-neighbour ones (recorded expansions, a sorted-list
 //! open list, bidirectional search, Manhattan on eight neighbours) are answered by the general
@@ -17,17 +19,17 @@
 //!
 //! Run: `cargo test --release --test properties`.
 
+mod common;
+
+use common::{check_cells, plan_on, plan_with, reference_cost, Occupancy};
 use gridplan::grid::{Cell, Grid};
-use gridplan::path::check_path;
 use gridplan::search::{
-    plan, Algorithm, Counts, Heuristic, Meeting, Neighborhood, OpenListKind, PlanError, Query,
-    Scratch, Stop,
+    Algorithm, Counts, Heuristic, Meeting, Neighborhood, OpenListKind, PlanError, Query, Scratch,
+    Stop,
 };
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, RngSeed};
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 use std::f64::consts::SQRT_2;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -52,8 +54,8 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
-/// A random map with two endpoints, kept as plain booleans so the reference never touches
-/// [`Grid`].
+/// A random map with two endpoints, kept as plain booleans so the reference and the checker
+/// never touch [`Grid`].
 #[derive(Clone)]
 struct Case {
     width: u32,
@@ -95,6 +97,10 @@ impl Case {
         c.x < self.width && c.y < self.height && self.free[(c.y * self.width + c.x) as usize]
     }
 
+    fn xy(c: Cell) -> (i64, i64) {
+        (c.x as i64, c.y as i64)
+    }
+
     fn grid(&self) -> Grid {
         Grid::from_fn(self.width, self.height, |x, y| {
             self.free[(y * self.width + x) as usize]
@@ -134,82 +140,15 @@ fn case(overhang: u32, force_free: bool) -> impl Strategy<Value = Case> {
     })
 }
 
-/// A heap entry ordered so that `BinaryHeap` (a max-heap) pops the smallest cost first.
-#[derive(PartialEq)]
-struct Frontier(f64, Cell);
-
-impl Eq for Frontier {}
-
-impl Ord for Frontier {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.0.total_cmp(&self.0)
+/// The reference judges the case's own cells, not the `Grid` built from them.
+impl Occupancy for Case {
+    fn size(&self) -> (i64, i64) {
+        (self.width as i64, self.height as i64)
     }
-}
 
-impl PartialOrd for Frontier {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
+    fn is_free(&self, x: i64, y: i64) -> bool {
+        x >= 0 && y >= 0 && Case::is_free(self, Cell::new(x as u32, y as u32))
     }
-}
-
-/// Shortest-path cost by textbook Dijkstra, written from the movement rules alone: straight
-/// steps cost 1; on eight neighbours a diagonal costs √2 and needs both orthogonally adjacent
-/// cells free. `None` when the goal is unreachable.
-fn reference_cost(case: &Case, neighborhood: Neighborhood) -> Option<f64> {
-    let index = |c: Cell| (c.y * case.width + c.x) as usize;
-    let mut best = vec![f64::INFINITY; case.free.len()];
-    let mut heap = BinaryHeap::new();
-    best[index(case.start)] = 0.0;
-    heap.push(Frontier(0.0, case.start));
-    let at = |c: Cell, dx: i64, dy: i64| {
-        let (x, y) = (c.x as i64 + dx, c.y as i64 + dy);
-        (x >= 0 && y >= 0)
-            .then(|| Cell::new(x as u32, y as u32))
-            .filter(|&n| case.is_free(n))
-    };
-    while let Some(Frontier(cost, cell)) = heap.pop() {
-        if cell == case.goal {
-            return Some(cost);
-        }
-        if cost > best[index(cell)] {
-            continue; // superseded by a cheaper entry for the same cell
-        }
-        let mut moves: Vec<(Cell, f64)> = [(0, -1), (1, 0), (0, 1), (-1, 0)]
-            .into_iter()
-            .filter_map(|(dx, dy)| at(cell, dx, dy).map(|n| (n, 1.0)))
-            .collect();
-        if neighborhood == Neighborhood::Eight {
-            for (dx, dy) in [(1, -1), (1, 1), (-1, 1), (-1, -1)] {
-                if let (Some(n), Some(_), Some(_)) =
-                    (at(cell, dx, dy), at(cell, dx, 0), at(cell, 0, dy))
-                {
-                    moves.push((n, SQRT_2));
-                }
-            }
-        }
-        for (next, step) in moves {
-            let next_cost = cost + step;
-            if next_cost < best[index(next)] {
-                best[index(next)] = next_cost;
-                heap.push(Frontier(next_cost, next));
-            }
-        }
-    }
-    None
-}
-
-/// Length of a path recomputed step by step, independently of the planner's `cost`.
-fn step_lengths(path: &[Cell]) -> f64 {
-    path.windows(2)
-        .map(|w| {
-            let diagonal = w[0].x != w[1].x && w[0].y != w[1].y;
-            if diagonal {
-                SQRT_2
-            } else {
-                1.0
-            }
-        })
-        .sum()
 }
 
 /// Which planner answers a query. The fast path (radix heap, exact costs) serves plain 4/8
@@ -307,17 +246,21 @@ fn query(start: Cell, goal: Cell, s: Setting) -> Query {
 /// The whole contract for one case and one setting.
 fn check_setting(case: &Case, grid: &Grid, s: Setting) -> Result<(), TestCaseError> {
     let q = query(case.start, case.goal, s);
-    let result = plan(grid, &q, &mut Scratch::default(), &Stop::never());
-    match (result, reference_cost(case, s.neighborhood)) {
+    let result = plan_on(grid, &q);
+    let best = reference_cost(
+        case,
+        Case::xy(case.start),
+        Case::xy(case.goal),
+        s.neighborhood,
+    );
+    match (result, best) {
         (Ok(p), Some(best)) => {
-            if let Err(why) = check_path(grid, &p.path, case.start, case.goal, s.neighborhood) {
-                return Err(TestCaseError::fail(format!("{s:?}: illegal path: {why}")));
-            }
+            let steps = check_cells(case, &p.path, case.start, case.goal, s.neighborhood)
+                .map_err(|why| TestCaseError::fail(format!("{s:?}: illegal path: {why}")))?;
             prop_assert!(
-                (p.cost - step_lengths(&p.path)).abs() < TOLERANCE,
-                "{s:?}: cost {} but the steps sum to {}",
-                p.cost,
-                step_lengths(&p.path)
+                (p.cost - steps).abs() < TOLERANCE,
+                "{s:?}: cost {} but the steps sum to {steps}",
+                p.cost
             );
             prop_assert_eq!(p.optimal, s.optimal, "{:?}: optimal flag", s);
             if s.optimal {
@@ -358,7 +301,7 @@ proptest! {
         let grid = case.grid();
         for s in settings() {
             let q = query(case.start, case.start, s);
-            let p = plan(&grid, &q, &mut Scratch::default(), &Stop::never())
+            let p = plan_on(&grid, &q)
                 .map_err(|e| TestCaseError::fail(format!("{s:?}: {e:?}")))?;
             prop_assert_eq!(&p.path, &vec![case.start]);
             prop_assert_eq!(p.cost, 0.0);
@@ -387,7 +330,7 @@ proptest! {
             None
         };
         for s in settings() {
-            let got = plan(&grid, &query(case.start, case.goal, s), &mut Scratch::default(), &Stop::never());
+            let got = plan_on(&grid, &query(case.start, case.goal, s));
             match &expected {
                 Some(e) => prop_assert_eq!(got.as_ref().err(), Some(e), "{:?}", s),
                 None => check_setting(&case, &grid, s)?,
@@ -446,13 +389,13 @@ fn dirty_scratch() -> Scratch {
             route,
             ..setting(Algorithm::Dijkstra, Neighborhood::Eight, None)
         };
-        let result = plan(&big, &query(start, goal, s), &mut scratch, &cancelled);
+        let result = plan_with(&big, &query(start, goal, s), &mut scratch, &cancelled);
         assert!(matches!(result, Err(PlanError::Cancelled(_))), "{result:?}");
         let s = Setting {
             route,
             ..setting(Algorithm::AStar, Neighborhood::Eight, None)
         };
-        assert!(plan(&big, &query(start, goal, s), &mut scratch, &Stop::never()).is_ok());
+        assert!(plan_with(&big, &query(start, goal, s), &mut scratch, &Stop::never()).is_ok());
     }
     scratch
 }
@@ -488,8 +431,8 @@ proptest! {
             for k in 0..=picks.len() {
                 let s = picks[(i + k) % picks.len()];
                 let q = query(case.start, case.goal, s);
-                let reused = fingerprint(plan(&grid, &q, &mut shared, &Stop::never()));
-                let fresh = fingerprint(plan(&grid, &q, &mut Scratch::default(), &Stop::never()));
+                let reused = fingerprint(plan_with(&grid, &q, &mut shared, &Stop::never()));
+                let fresh = fingerprint(plan_on(&grid, &q));
                 prop_assert_eq!(reused, fresh, "query {} {:?} on {:?}", i, s, case);
             }
         }
@@ -527,7 +470,7 @@ fn passed_deadline_times_out() {
     let mut scratch = Scratch::default();
     for s in long_settings() {
         let q = query(start, goal, s);
-        match plan(&grid, &q, &mut scratch, &stop) {
+        match plan_with(&grid, &q, &mut scratch, &stop) {
             Err(PlanError::Timeout(stats)) => assert!(
                 stats.counts.expanded <= Stop::CHECK_EVERY,
                 "{s:?} expanded {} before noticing",
@@ -546,7 +489,7 @@ fn set_cancel_flag_cancels() {
     let mut scratch = Scratch::default();
     for s in long_settings() {
         let q = query(start, goal, s);
-        match plan(&grid, &q, &mut scratch, &stop) {
+        match plan_with(&grid, &q, &mut scratch, &stop) {
             Err(PlanError::Cancelled(stats)) => {
                 assert!(stats.counts.expanded <= Stop::CHECK_EVERY)
             }
@@ -568,15 +511,15 @@ fn distant_deadline_and_clear_flag_do_not_stop() {
     let cancelled = Stop::new(None, Some(Arc::new(AtomicBool::new(true))));
     for s in long_settings() {
         let q = query(start, goal, s);
-        assert!(plan(&grid, &q, &mut scratch, &cancelled).is_err());
-        let p = plan(&grid, &q, &mut scratch, &stop).expect("the search should finish");
+        assert!(plan_with(&grid, &q, &mut scratch, &cancelled).is_err());
+        let p = plan_with(&grid, &q, &mut scratch, &stop).expect("the search should finish");
         let expected = if s.neighborhood == Neighborhood::Four {
             2.0 * 1999.0
         } else {
             1999.0 * SQRT_2
         };
         assert!((p.cost - expected).abs() < 1e-6, "{} vs {expected}", p.cost);
-        check_path(&grid, &p.path, start, goal, s.neighborhood).unwrap();
+        check_cells(&grid, &p.path, start, goal, s.neighborhood).unwrap();
     }
 }
 
@@ -589,7 +532,7 @@ fn huge_coordinates_are_out_of_bounds() {
     let mut scratch = Scratch::default();
     let stop = Stop::never();
     assert_eq!(
-        plan(&grid, &Query::new(far, inside), &mut scratch, &stop).unwrap_err(),
+        plan_with(&grid, &Query::new(far, inside), &mut scratch, &stop).unwrap_err(),
         PlanError::StartOutOfBounds {
             cell: far,
             width: 3,
@@ -597,7 +540,7 @@ fn huge_coordinates_are_out_of_bounds() {
         }
     );
     assert_eq!(
-        plan(&grid, &Query::new(inside, far), &mut scratch, &stop).unwrap_err(),
+        plan_with(&grid, &Query::new(inside, far), &mut scratch, &stop).unwrap_err(),
         PlanError::GoalOutOfBounds {
             cell: far,
             width: 3,
@@ -618,8 +561,7 @@ fn bidirectional_start_equal_to_goal() {
             bidirectional: Some(Meeting::Optimal),
             ..Query::new(cell, cell)
         };
-        let p = plan(&grid, &q, &mut Scratch::default(), &Stop::never())
-            .unwrap_or_else(|e| panic!("{rows:?}: {e:?}"));
+        let p = plan_on(&grid, &q).unwrap_or_else(|e| panic!("{rows:?}: {e:?}"));
         assert_eq!((p.path, p.cost), (vec![cell], 0.0), "{rows:?}");
     }
 }

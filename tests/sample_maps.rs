@@ -2,8 +2,11 @@
 //! writes (regenerate with `cargo run --release -- maps --out maps`), and they must suit the
 //! paper's experiments.
 
+mod common;
+
+use common::plan_on;
 use gridplan::grid::{parse_movingai, Cell, MapLimits, SampleMap};
-use gridplan::search::{plan, Query, Scratch, Stop};
+use gridplan::search::Query;
 
 #[test]
 fn committed_maps_match_the_generator() {
@@ -32,6 +35,6 @@ fn random_maps_have_the_papers_density_and_a_corner_to_corner_path() {
         );
         let goal = Cell::new(grid.width() - 1, grid.height() - 1);
         let query = Query::new(Cell::new(0, 0), goal);
-        assert!(plan(&grid, &query, &mut Scratch::default(), &Stop::never()).is_ok());
+        assert!(plan_on(&grid, &query).is_ok());
     }
 }

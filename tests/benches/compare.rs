@@ -49,46 +49,42 @@ use grid_pathfinding::PathingGrid;
 use grid_util::grid::ValueGrid;
 use grid_util::point::Point;
 use gridplan::config::DEFAULT_PLAN_TIMEOUT_MS;
-use gridplan::grid::{parse_movingai, random_map, Cell, Grid, MapLimits};
-use gridplan::scen::{matches_optimal, parse_scen, Scenario};
+use gridplan::grid::{random_map, Cell, Grid};
+use gridplan::scen::{matches_optimal, Scenario};
 use gridplan::search::{plan_into, Algorithm, Plan, Preset, Query, Scratch, Stop};
 use ordered_float::OrderedFloat;
 use std::f64::consts::SQRT_2;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-/// Where the benchmark files live, next to the project rather than inside it.
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/movingai");
+/// The list of the 13 maps and their loader, shared with the tests.
+#[path = "../common/movingai.rs"]
+mod movingai;
 
-/// The 13 maps, with Warthog's speed-ups over `pathfinding` measured on this machine kind
+/// Warthog's speed-ups over `pathfinding` on map `name`, measured on this machine kind
 /// (issue 4: A*, online JPS "jps2"), where the issue gives them.
-const MAPS: [(&str, Option<Warthog>); 13] = [
-    ("8room_000", Some(Warthog::new(1.8, 22.0))),
-    ("AR0500SR", Some(Warthog::new(2.5, 105.0))),
-    ("Boston_0_256", Some(Warthog::new(2.5, 45.0))),
-    ("Boston_0_1024", Some(Warthog::new(2.9, 310.0))),
-    ("Paris_1_512", Some(Warthog::new(3.2, 168.0))),
-    ("arena", None),
-    ("den201d", None),
-    ("den312d", Some(Warthog::new(2.0, 39.0))),
-    ("maze512-32-9", Some(Warthog::new(2.4, 1580.0))),
-    ("maze512-4-6", Some(Warthog::new(1.9, 77.0))),
-    ("random512-10-0", None),
-    ("random512-20-0", Some(Warthog::new(1.7, 3.2))),
-    ("random512-40-0", Some(Warthog::new(1.5, 3.6))),
-];
+fn warthog(name: &str) -> Option<Warthog> {
+    let (astar, jps2) = match name {
+        "8room_000" => (1.8, 22.0),
+        "AR0500SR" => (2.5, 105.0),
+        "Boston_0_256" => (2.5, 45.0),
+        "Boston_0_1024" => (2.9, 310.0),
+        "Paris_1_512" => (3.2, 168.0),
+        "den312d" => (2.0, 39.0),
+        "maze512-32-9" => (2.4, 1580.0),
+        "maze512-4-6" => (1.9, 77.0),
+        "random512-20-0" => (1.7, 3.2),
+        "random512-40-0" => (1.5, 3.6),
+        _ => return None,
+    };
+    Some(Warthog { astar, jps2 })
+}
 
 /// Warthog's speed-ups over the `pathfinding` crate on one map.
 #[derive(Clone, Copy)]
 struct Warthog {
     astar: f64,
     jps2: f64,
-}
-
-impl Warthog {
-    const fn new(astar: f64, jps2: f64) -> Self {
-        Self { astar, jps2 }
-    }
 }
 
 /// How much work one run does.
@@ -200,21 +196,14 @@ struct Worker {
 }
 
 impl Workload {
-    fn load(name: &'static str, warthog: Option<Warthog>, n: usize) -> Self {
-        let read = |file: String| {
-            std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("cannot read {file}: {e}"))
-        };
-        let mut grid = parse_movingai(&read(format!("{DATA}/{name}.map")), &MapLimits::default())
-            .unwrap_or_else(|e| panic!("{name}.map: {e}"));
+    fn load(name: &'static str, n: usize) -> Self {
+        let (mut grid, all) = movingai::load(name);
         // As the service does when it stores a map.
         let jump_table_build = grid.prepare_jump_table();
-        let all = parse_scen(&read(format!("{DATA}/{name}.map.scen")))
-            .unwrap_or_else(|e| panic!("{name}.map.scen: {e}"));
-        let n = n.min(all.len());
-        let scenarios = (0..n).map(|i| all[i * all.len() / n].clone()).collect();
+        let scenarios = movingai::spread(&all, n);
         Self {
             name,
-            warthog,
+            warthog: warthog(name),
             theirs_jps: pathing_grid(&grid),
             grid,
             jump_table_build,
@@ -577,10 +566,13 @@ fn print_machine() {
 fn main() {
     let mode = Mode::from_env();
     let mut worker = Worker::default();
-    let workloads: Vec<Workload> = MAPS
-        .iter()
-        .map(|&(name, warthog)| {
-            let w = Workload::load(name, warthog, mode.scenarios);
+    // In name order, as the README's tables, rather than the list's slowest-first order.
+    let mut names = movingai::MAPS;
+    names.sort_unstable();
+    let workloads: Vec<Workload> = names
+        .into_iter()
+        .map(|name| {
+            let w = Workload::load(name, mode.scenarios);
             let (improved, cutting) = w.verify(&mut worker);
             if mode.repetitions > 0 {
                 println!(

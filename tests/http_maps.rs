@@ -1,0 +1,264 @@
+//! `/maps` over HTTP, through the harness's in-process client (`tests/common/api.rs`): uploads
+//! in every accepted form and their content-derived ids, listing and deletion, and the answers
+//! to maps that are malformed, too large or of an unsupported media type.
+//!
+//! Run: `cargo test --test http_maps`.
+
+mod common;
+
+use axum::http::StatusCode;
+use common::*;
+use gridplan::config::ServeConfig;
+use serde_json::{json, Value};
+
+#[tokio::test]
+async fn upload_is_idempotent_across_formats_and_maps_can_be_listed_and_deleted() {
+    let api = Api::default_config();
+    let map = demo();
+
+    let created = api.post_text("/maps", map_text(&map, "\n")).await;
+    let info = created.ok(201);
+    let id = info["id"].as_str().expect("id").to_string();
+    assert!(!id.is_empty());
+    assert_eq!(info["width"], 5);
+    assert_eq!(info["height"], 3);
+    assert_eq!(info["free_cells"], 12);
+    assert_eq!(info["blocked_cells"], 3);
+    assert_eq!(info["pinned"], false);
+
+    // The same grid again, in every accepted form: 200 with the same id.
+    let again = api.post_text("/maps", map_text(&map, "\n")).await;
+    assert_eq!(again.ok(200), info);
+    let crlf = api
+        .post(
+            "/maps",
+            Some("text/plain; charset=utf-8"),
+            map_text(&map, "\r\n"),
+        )
+        .await;
+    assert_eq!(crlf.ok(200)["id"], id);
+    let by_rows = api.post_json("/maps", &json!({ "rows": map })).await;
+    assert_eq!(by_rows.ok(200)["id"], id);
+    let by_cells = api
+        .post_json("/maps", &json!({ "cells": cells(&map) }))
+        .await;
+    assert_eq!(by_cells.ok(200)["id"], id);
+    // Other spellings of free (G, S) and blocked (O, T, W, #) are the same grid.
+    let spelled = rows(&["G.S..", ".OT..", "..SW."]);
+    let spelled = api.post_text("/maps", map_text(&spelled, "\n")).await;
+    assert_eq!(spelled.ok(200)["id"], id);
+    // Without a content type, the body is sniffed.
+    let sniffed = api
+        .post("/maps", None, json!({ "rows": map }).to_string())
+        .await;
+    assert_eq!(sniffed.ok(200)["id"], id);
+    let sniffed = api.post("/maps", None, map_text(&map, "\n")).await;
+    assert_eq!(sniffed.ok(200)["id"], id);
+
+    // The id depends on the content only: a fresh server derives the same one from any form.
+    let fresh = Api::default_config();
+    let named = fresh
+        .post_json("/maps", &json!({ "cells": cells(&map), "name": "demo" }))
+        .await;
+    let named = named.ok(201);
+    assert_eq!(named["id"], id);
+    assert_eq!(named["name"], "demo");
+    // One changed cell is another map.
+    let mut other = map.clone();
+    other[0].replace_range(0..1, "@");
+    let other = api.post_text("/maps", map_text(&other, "\n")).await;
+    let other_id = other.ok(201)["id"].as_str().unwrap().to_string();
+    assert_ne!(other_id, id);
+
+    let list = api.get("/maps").await.ok(200);
+    let listed = list["maps"].as_array().expect("maps array");
+    assert_eq!(listed.len(), 2, "{list}");
+    assert!(listed.contains(&info), "{list}");
+    let ids: Vec<&str> = listed.iter().map(|m| m["id"].as_str().unwrap()).collect();
+    assert!(ids.windows(2).all(|w| w[0] < w[1]), "sorted by id: {ids:?}");
+
+    assert_eq!(api.get(&format!("/maps/{id}")).await.ok(200), info);
+
+    let deleted = api.delete(&format!("/maps/{id}")).await;
+    assert_eq!(deleted.status, StatusCode::NO_CONTENT);
+    assert!(deleted.body.is_empty());
+    let gone = api.get(&format!("/maps/{id}")).await;
+    let body = gone.error(404, "map_not_found");
+    assert!(body["message"].as_str().unwrap().contains(&id), "{body}");
+    let again = api.delete(&format!("/maps/{id}")).await;
+    again.error(404, "map_not_found");
+    let plan = api
+        .plan(&json!({"map_id": id, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}))
+        .await;
+    plan.error(404, "map_not_found");
+    let list = api.get("/maps").await.ok(200);
+    assert_eq!(list["maps"].as_array().unwrap().len(), 1, "{list}");
+    assert_eq!(list["maps"][0]["id"], other_id);
+}
+
+/// The `invalid_map` answer for an upload, with its `row` and `column` (absent = `None`).
+fn invalid_map(reply: Reply) -> (Option<u64>, Option<u64>, String) {
+    let body = reply.error(422, "invalid_map");
+    (
+        body.get("row").and_then(Value::as_u64),
+        body.get("column").and_then(Value::as_u64),
+        body["message"].as_str().unwrap().to_string(),
+    )
+}
+
+#[tokio::test]
+async fn invalid_maps_are_422_with_the_row_and_column_at_fault() {
+    let api = Api::default_config();
+    let text = |body: &str| api.post_text("/maps", body.to_string());
+
+    // Ragged: row 1 is short; row 0 is long.
+    let r = text("type octile\nheight 2\nwidth 3\nmap\n...\n..\n").await;
+    let (row, column, _) = invalid_map(r);
+    assert_eq!((row, column), (Some(1), None));
+    let r = text("type octile\nheight 2\nwidth 3\nmap\n....\n...\n").await;
+    assert_eq!(invalid_map(r).0, Some(0));
+
+    // An unknown character, in LF and CRLF text.
+    for eol in ["\n", "\r\n"] {
+        let body = format!("type octile{eol}height 2{eol}width 3{eol}map{eol}...{eol}.x.{eol}");
+        let (row, column, message) = invalid_map(text(&body).await);
+        assert_eq!((row, column), (Some(1), Some(1)), "{message}");
+        assert!(message.contains('x'), "{message}");
+    }
+
+    // Trailing blank lines are not rows, in either line ending.
+    for (body, free) in [
+        ("type octile\nheight 1\nwidth 3\nmap\n...\n\n\n", 3),
+        (
+            "type octile\r\nheight 1\r\nwidth 3\r\nmap\r\n.@.\r\n\r\n",
+            2,
+        ),
+    ] {
+        assert_eq!(text(body).await.ok(201)["free_cells"], free, "{body:?}");
+    }
+
+    // The header and the rows disagree.
+    let r = text("type octile\nheight 3\nwidth 3\nmap\n...\n...\n").await;
+    assert_eq!(invalid_map(r).0, Some(2));
+    let r = text("type octile\nheight 1\nwidth 3\nmap\n...\n...\n").await;
+    assert_eq!(invalid_map(r).0, Some(1));
+
+    // Header problems have no row.
+    for body in [
+        "type octile\nheight 0\nwidth 3\nmap\n",
+        "type octile\nheight 2\nwidth 0\nmap\n\n\n",
+        "type octile\nheight 2\nmap\n...\n...\n",
+        "type octile\nheight two\nwidth 3\nmap\n...\n...\n",
+        "type octile\nheight 2\nwidth 3\n",
+        "",
+    ] {
+        let (row, column, _) = invalid_map(text(body).await);
+        assert_eq!((row, column), (None, None), "{body:?}");
+    }
+
+    // The JSON forms.
+    let r = api
+        .post_json("/maps", &json!({"rows": ["...", ".."]}))
+        .await;
+    assert_eq!(invalid_map(r).0, Some(1));
+    let r = api
+        .post_json("/maps", &json!({"rows": ["...", "..?"]}))
+        .await;
+    let (row, column, _) = invalid_map(r);
+    assert_eq!((row, column), (Some(1), Some(2)));
+    let r = api
+        .post_json("/maps", &json!({"cells": [[0, 0], [0, 7]]}))
+        .await;
+    let (row, column, _) = invalid_map(r);
+    assert_eq!((row, column), (Some(1), Some(1)));
+    let r = api
+        .post_json("/maps", &json!({"cells": [[0, 0], [0]]}))
+        .await;
+    assert_eq!(invalid_map(r).0, Some(1));
+    for empty in [
+        json!({"rows": []}),
+        json!({"rows": [""]}),
+        json!({"cells": []}),
+    ] {
+        let r = api.post_json("/maps", &empty).await;
+        assert_eq!(invalid_map(r).0, None, "{empty}");
+    }
+
+    // Not a map request at all: 400.
+    for body in [
+        json!({"rows": ["."], "cells": [[0]]}),
+        json!({}),
+        json!({"rows": ["."], "colour": "red"}),
+        json!({"rows": "...."}),
+    ] {
+        api.post_json("/maps", &body)
+            .await
+            .error(400, "invalid_request");
+    }
+    api.post("/maps", Some("application/json"), "{\"rows\": [\"...\"")
+        .await
+        .error(400, "invalid_request");
+    api.post_text("/maps", vec![0xffu8, 0xfe, b'\n'])
+        .await
+        .error(400, "invalid_request");
+
+    // Only the two valid maps with trailing blank lines were stored.
+    let list = api.get("/maps").await.ok(200);
+    assert_eq!(list["maps"].as_array().map(Vec::len), Some(2), "{list}");
+}
+
+#[tokio::test]
+async fn oversized_maps_are_413_decided_from_the_header() {
+    let api = Api::new(ServeConfig {
+        max_map_cells: 100,
+        ..ServeConfig::default()
+    });
+    // Rows that are not a map at all: the size alone decides.
+    let r = api
+        .post_text(
+            "/maps",
+            "type octile\nheight 100\nwidth 100\nmap\nthese rows are never read\n",
+        )
+        .await;
+    let body = r.error(413, "map_too_large");
+    assert!(body["message"].as_str().unwrap().contains("100"), "{body}");
+    let r = api
+        .post_text(
+            "/maps",
+            "type octile\nheight 11\nwidth 10\nmap\n???\n".to_string(),
+        )
+        .await;
+    r.error(413, "map_too_large");
+    let garbage = vec!["?".repeat(10); 11];
+    api.post_json("/maps", &json!({ "rows": garbage }))
+        .await
+        .error(413, "map_too_large");
+    api.post_json("/maps", &json!({ "cells": vec![vec![9u8; 11]; 10] }))
+        .await
+        .error(413, "map_too_large");
+    let inline = api
+        .plan(&json!({"map": {"rows": garbage}, "start": {"x": 0, "y": 0},
+            "goal": {"x": 1, "y": 0}}))
+        .await;
+    inline.error(413, "map_too_large");
+
+    // Exactly at the limit is fine.
+    let r = api.post_text("/maps", map_text(&open_rows(10), "\n")).await;
+    assert_eq!(r.ok(201)["free_cells"], 100);
+}
+
+#[tokio::test]
+async fn unsupported_content_types_are_415() {
+    let api = Api::default_config();
+    for content_type in ["image/png", "application/xml", "multipart/form-data"] {
+        let r = api
+            .post("/maps", Some(content_type), map_text(&demo(), "\n"))
+            .await;
+        let body = r.error(415, "unsupported_media_type");
+        assert!(
+            body["message"].as_str().unwrap().contains(content_type),
+            "{body}"
+        );
+    }
+    assert_eq!(api.get("/maps").await.ok(200), json!({"maps": []}));
+}
