@@ -10,9 +10,7 @@ use common::check_cells as check_path;
 use common::movingai::{load as movingai, MAPS};
 use gridplan::grid::{random_map, Cell, Grid};
 use gridplan::scen::run_scenarios;
-use gridplan::search::{
-    plan, Algorithm, MapView, Neighborhood, PreparedMap, Query, Scratch, Stop,
-};
+use gridplan::search::{plan, Algorithm, MapView, Neighborhood, PreparedMap, Query, Scratch, Stop};
 
 fn jps(start: Cell, goal: Cell) -> Query {
     Query {
