@@ -4,7 +4,7 @@
 //! `code` that clients can match on; failed searches add `"stats"`, invalid maps add `"row"` and
 //! `"column"`. Internal details never reach a 5xx body: they are logged inside the request span.
 
-use super::plan::FailedSearchStats;
+use super::types::FailedSearchStats;
 use crate::exec::ExecError;
 use crate::grid::MapError;
 use crate::maps::StoreError;

@@ -2,9 +2,10 @@
 
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
+use super::types::MapJson;
 use super::AppState;
 use crate::exec::run_blocking;
-use crate::grid::{parse_cells, parse_movingai, parse_rows, Grid, MapLimits};
+use crate::grid::parse_movingai;
 use crate::maps::{Inserted, StoredMap};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -12,7 +13,7 @@ use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::routing::get;
 use axum::{Json, Router};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use utoipa::ToSchema;
 
 /// The `/maps` routes.
@@ -20,35 +21,6 @@ pub fn router() -> Router<AppState> {
     Router::new()
         .route("/maps", get(list_maps).post(create_map))
         .route("/maps/{id}", get(get_map).delete(delete_map))
-}
-
-/// A map given as JSON: exactly one of `rows` or `cells`.
-#[derive(Debug, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"rows": ["....@", ".@@..", "....."], "name": "demo"}))]
-pub struct MapJson {
-    /// One string per row, row 0 first: `.` `G` `S` free; `@` `O` `T` `W` `#` blocked.
-    pub rows: Option<Vec<String>>,
-    /// The paper's 0/1 matrix R, one array per row: 0 free, 1 obstacle.
-    pub cells: Option<Vec<Vec<u8>>>,
-    /// Optional human-readable name, reported back in the metadata.
-    pub name: Option<String>,
-}
-
-impl MapJson {
-    /// Parses the grid, checking the size limit before reading the rows.
-    pub fn into_grid(self, limits: &MapLimits) -> Result<(Grid, Option<String>), ApiError> {
-        let grid = match (self.rows, self.cells) {
-            (Some(rows), None) => parse_rows(&rows, limits)?,
-            (None, Some(cells)) => parse_cells(&cells, limits)?,
-            _ => {
-                return Err(ApiError::InvalidRequest(
-                    "a JSON map needs exactly one of `rows` or `cells`".into(),
-                ))
-            }
-        };
-        Ok((grid, self.name))
-    }
 }
 
 /// What the service reports about a stored map.

@@ -12,6 +12,7 @@ pub mod openapi;
 pub mod plan;
 pub mod plan_request;
 mod request_id;
+pub mod types;
 
 use crate::config::ServeConfig;
 use crate::exec::PlanPool;

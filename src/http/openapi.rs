@@ -3,7 +3,7 @@
 //! `openapi/openapi.json` is the committed copy; `tests/openapi.rs` fails when it drifts.
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
-use super::{error, health, maps, metrics, plan};
+use super::{error, health, maps, metrics, plan, types};
 use utoipa::OpenApi;
 
 #[derive(OpenApi)]
@@ -21,9 +21,9 @@ use utoipa::OpenApi;
         health::healthz, health::readyz, metrics::metrics,
     ),
     components(schemas(
-        maps::MapJson, maps::MapInfo, maps::MapList,
-        plan::CreatePlanRequest, plan::Point, plan::PlanResponse, plan::PlanStats,
-        plan::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
+        types::MapJson, maps::MapInfo, maps::MapList,
+        plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
+        types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
     )),
     tags(
         (name = "maps", description = "Upload and manage occupancy grid maps"),

@@ -2,13 +2,14 @@
 
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
-pub use super::plan_request::{CreatePlanRequest, Point};
+pub use super::plan_request::CreatePlanRequest;
+use super::types::{micros, Point};
 use super::AppState;
 use crate::draw::plan_svg;
 use crate::exec::run_blocking;
 use crate::grid::Grid;
 use crate::maps::{Resolved, Variant};
-use crate::search::{Plan, PlanError, PreparedMap, Query, SearchStats};
+use crate::search::{Plan, PlanError, PreparedMap, Query};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
@@ -82,31 +83,6 @@ pub struct CurvePoint {
     pub x: f64,
     /// Row coordinate.
     pub y: f64,
-}
-
-/// The work done by a search that found no path (`no_path`, `plan_timeout`).
-#[derive(Debug, Serialize, ToSchema)]
-pub struct FailedSearchStats {
-    /// Nodes expanded.
-    pub expanded_nodes: u64,
-    /// Nodes put on the open list.
-    pub generated_nodes: u64,
-    /// Microseconds spent in the search.
-    pub search_time_us: f64,
-}
-
-impl From<&SearchStats> for FailedSearchStats {
-    fn from(s: &SearchStats) -> Self {
-        Self {
-            expanded_nodes: s.counts.expanded,
-            generated_nodes: s.counts.generated,
-            search_time_us: micros(s.search_time),
-        }
-    }
-}
-
-fn micros(d: Duration) -> f64 {
-    d.as_secs_f64() * 1e6
 }
 
 /// A found path.
@@ -216,27 +192,30 @@ pub async fn create_plan(
     if picture {
         return Ok(picture_response(map.grid(), &query, &plan));
     }
-    Ok(json_response(&PlanResponse::new(&query, plan, received)))
+    json_response(&PlanResponse::new(&query, plan, received))
 }
 
 /// `response` as JSON, written into one buffer sized from the path lengths: axum's `Json`
 /// starts at 128 bytes and grows by doubling, three reallocations and copies for a typical plan.
-fn json_response(response: &PlanResponse) -> Response {
+fn json_response(response: &PlanResponse) -> Result<Response, ApiError> {
     // About 20 bytes per `{"x":..,"y":..}`, 48 per float point, 320 for the stats.
     let estimate = 320
         + 20 * response.path.len()
         + 20 * response.waypoints.as_ref().map_or(0, Vec::len)
         + 48 * response.smoothed.as_ref().map_or(0, Vec::len);
     let mut body = Vec::with_capacity(estimate);
-    serde_json::to_writer(&mut body, response).expect("plan responses serialise");
-    (
+    // Writing into memory fails only if a value cannot be serialised, which none of these can;
+    // should that ever change, the client gets a 500, not a dropped connection.
+    serde_json::to_writer(&mut body, response)
+        .map_err(|e| ApiError::Internal(format!("serialising the plan: {e}")))?;
+    Ok((
         [(
             header::CONTENT_TYPE,
             HeaderValue::from_static("application/json"),
         )],
         body,
     )
-        .into_response()
+        .into_response())
 }
 
 /// Whether the client asked for a picture.

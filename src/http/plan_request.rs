@@ -5,35 +5,11 @@
 //! combining options, are the core's ([`QueryOptions`]), shared with the command line.
 
 use super::error::ApiError;
-use super::maps::MapJson;
-use crate::grid::Cell;
+use super::types::{MapJson, Point};
 use crate::search::{Named, Query, QueryOptions, TurnPenalty, UnknownName, Weight};
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::str::FromStr;
 use utoipa::ToSchema;
-
-/// A cell: `x` is the column (0 = left), `y` the row (0 = the first row of the map).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema, PartialEq, Eq)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"x": 1, "y": 2}))]
-pub struct Point {
-    /// Column, 0 = left.
-    pub x: u32,
-    /// Row, 0 = the first row of the uploaded text or matrix.
-    pub y: u32,
-}
-
-impl From<Point> for Cell {
-    fn from(p: Point) -> Self {
-        Cell::new(p.x, p.y)
-    }
-}
-
-impl From<Cell> for Point {
-    fn from(c: Cell) -> Self {
-        Point { x: c.x, y: c.y }
-    }
-}
 
 /// A number or a word, for options that take either.
 #[derive(Debug, Clone, Deserialize, ToSchema)]
