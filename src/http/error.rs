@@ -4,7 +4,7 @@
 //! `code` that clients can match on; failed searches add `"stats"`, invalid maps add `"row"` and
 //! `"column"`. Internal details never reach a 5xx body: they are logged inside the request span.
 
-use super::types::FailedSearchStats;
+use super::types::{FailedSearchStats, MapJsonError};
 use crate::exec::ExecError;
 use crate::grid::MapError;
 use crate::maps::StoreError;
@@ -87,6 +87,15 @@ impl From<UnknownName> for ApiError {
 impl From<OptionsError> for ApiError {
     fn from(e: OptionsError) -> Self {
         ApiError::InvalidRequest(e.to_string())
+    }
+}
+
+impl From<MapJsonError> for ApiError {
+    fn from(e: MapJsonError) -> Self {
+        match e {
+            MapJsonError::NotExactlyOne => ApiError::InvalidRequest(e.to_string()),
+            MapJsonError::Map(e) => ApiError::Map(e),
+        }
     }
 }
 

@@ -1,8 +1,7 @@
 //! Wire types shared by several handlers (and the error body), so that no handler module
 //! imports another: a cell on the wire, a map given as JSON, the stats of a failed search.
 
-use super::error::ApiError;
-use crate::grid::{parse_cells, parse_rows, Cell, Grid, MapLimits};
+use crate::grid::{parse_cells, parse_rows, Cell, Grid, MapError, MapLimits};
 use crate::search::SearchStats;
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
@@ -44,17 +43,25 @@ pub struct MapJson {
     pub name: Option<String>,
 }
 
+/// Why a [`MapJson`] gives no grid; the error module maps it to `invalid_request` or to the
+/// parser's own code.
+#[derive(Debug, thiserror::Error)]
+pub enum MapJsonError {
+    /// Both or neither of `rows` and `cells`.
+    #[error("a JSON map needs exactly one of `rows` or `cells`")]
+    NotExactlyOne,
+    /// The rows or cells are not a valid map.
+    #[error(transparent)]
+    Map(#[from] MapError),
+}
+
 impl MapJson {
     /// Parses the grid, checking the size limit before reading the rows.
-    pub fn into_grid(self, limits: &MapLimits) -> Result<(Grid, Option<String>), ApiError> {
+    pub fn into_grid(self, limits: &MapLimits) -> Result<(Grid, Option<String>), MapJsonError> {
         let grid = match (self.rows, self.cells) {
             (Some(rows), None) => parse_rows(&rows, limits)?,
             (None, Some(cells)) => parse_cells(&cells, limits)?,
-            _ => {
-                return Err(ApiError::InvalidRequest(
-                    "a JSON map needs exactly one of `rows` or `cells`".into(),
-                ))
-            }
+            _ => return Err(MapJsonError::NotExactlyOne),
         };
         Ok((grid, self.name))
     }
