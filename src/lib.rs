@@ -4,20 +4,35 @@
 //! paths between cells. The crate is both the service and an embeddable planning core.
 //!
 //! # Layout
-//! - [`grid`]: the map model (a padded bitset), its parsers and the sample-map generators.
-//! - [`search`]: the planners (A*, Dijkstra) with reusable scratch memory and cancellation.
-//!   Pure Rust: no HTTP, no async runtime.
-//! - [`path`]: path metrics and the move-by-move path checker.
+//! The core — `grid`, `search`, `path` — is pure Rust: no HTTP, no async runtime, no serde.
+//! - [`grid`]: the ground floor: the map model (a padded bitset), its parsers, obstacle
+//!   inflation and the sample-map generators. It imports nothing else of the crate.
+//! - [`search`]: the planners (A*, Dijkstra, JPS, the paper's improved A*); every option and its
+//!   wire name (`options`), [`search::Query`] and its validation, [`search::PreparedMap`] (a
+//!   grid and what is derived from it once, such as the jump table), reusable scratch memory
+//!   and cancellation.
+//! - [`path`]: after the search: path metrics, co-linear removal and Bezier smoothing.
 //! - [`draw`]: SVG pictures of a plan, in the style of the paper's figures.
 //! - [`scen`]: Moving AI scenario files and the conformance / benchmark runner.
-//! - [`maps`]: the map store, a byte-bounded LRU cache of `Arc<Grid>`.
-//! - [`exec`]: the planning pool that runs searches off the async runtime.
-//! - [`http`]: the axum router, error mapping, wire types and the OpenAPI document.
+//! - [`maps`]: the map store, a byte-bounded LRU cache of prepared maps and of their variants
+//!   (inflated copies); [`maps::MapStore::resolve`] answers a plan's lookup under one lock.
+//! - [`exec`]: work off the async runtime: the planning pool, and `run_blocking` for the
+//!   other CPU-heavy jobs (parsing, inflation, the preload).
+//! - [`http`]: the axum router (one module per resource), wire types shared between handlers
+//!   (`http::types`), error mapping and the OpenAPI document.
 //! - [`server`]: binds the router to a listener with graceful shutdown.
 //! - [`config`]: the command line; [`cli`]: the other subcommands (`scen`, `plan`, `paper`,
-//!   `maps`, and `loadtest`, the load generator for `POST /plan`).
+//!   `maps`, and `loadtest`, the load generator for `POST /plan`), built on the core types.
 //!
-//! Data flows one way: `http -> exec -> maps / search / path -> grid`.
+//! Data flows one way: `http -> exec -> maps -> search / path -> grid`.
+//!
+//! Where the next things go: a new planner is a file of [`search`] named after it, a variant
+//! of [`search::Algorithm`] with its name in `search::options` and its rules in
+//! [`search::Query::validate`]; a new map format is a parser in [`grid`] returning a
+//! [`grid::Grid`], called by the upload handler and the preload; a new endpoint is a module of
+//! [`http`] with its own `router()`, merged in [`http::router`] and listed in the OpenAPI
+//! document; a new per-map artefact is a field of [`search::PreparedMap`], and one that
+//! depends on request parameters a field of [`maps::Variant`].
 
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
