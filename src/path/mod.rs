@@ -1,8 +1,10 @@
 //! What happens after the search: measuring and smoothing paths.
 
+mod collinear;
 mod smooth;
 
-pub use smooth::{bezier_smooth, points_free, polyline_length, remove_collinear, SAMPLE_SPACING};
+pub use collinear::remove_collinear;
+pub use smooth::{bezier_smooth, points_free, polyline_length, SAMPLE_SPACING};
 
 use crate::grid::Cell;
 
