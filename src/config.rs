@@ -4,9 +4,10 @@
 //! Every `serve` flag can also be set through a `GRIDPLAN_*` environment variable, which is how
 //! a container is usually configured.
 
+use crate::grid::Cell;
 use crate::search::{
     AdaptiveFormula, Algorithm, CornerRule, Heuristic, Meeting, Named, Neighborhood, OpenListKind,
-    Preset, QueryOptions, Smoothing, TurnPenalty, Weight,
+    Preset, Query, QueryOptions, Smoothing, TurnPenalty, Weight,
 };
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -305,5 +306,15 @@ impl PlanOptions {
             open_list: self.open_list,
             smoothing: self.smoothing,
         }
+    }
+
+    /// The query these flags ask for, with placeholder endpoints for the caller to replace
+    /// (`scen` takes them from each scenario, `loadtest` from its pairs), or why the options
+    /// do not combine.
+    pub fn template(&self) -> Result<Query, String> {
+        let origin = Cell::new(0, 0);
+        self.options()
+            .query(origin, origin)
+            .map_err(|e| e.to_string())
     }
 }

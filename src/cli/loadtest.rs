@@ -17,7 +17,6 @@ mod report;
 mod workload;
 
 use crate::config::LoadtestArgs;
-use crate::grid::Cell;
 use child::ServerChild;
 use client::{get_bytes, request_bytes, Connection};
 use serde_json::{json, Value};
@@ -78,12 +77,7 @@ pub fn run_loadtest(args: &LoadtestArgs) -> Result<bool, String> {
     let work = Workload::from_args(args)?;
     // The options the server will be sent, as a core query: checked before anything starts, and
     // used to find pairs that have a path under exactly these options.
-    let origin = Cell::new(0, 0);
-    let template = args
-        .plan
-        .options()
-        .query(origin, origin)
-        .map_err(|e| e.to_string())?;
+    let template = args.plan.template()?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()

@@ -1,7 +1,7 @@
 //! `gridplan scen`: runs a Moving AI scenario file, our conformance and benchmark runner.
 
 use crate::config::ScenArgs;
-use crate::grid::{parse_movingai, Cell, MapLimits};
+use crate::grid::{parse_movingai, MapLimits};
 use crate::scen::{parse_scen, run_scenarios};
 use crate::search::PreparedMap;
 use std::path::Path;
@@ -12,13 +12,7 @@ use std::path::Path;
 /// Returns the number of mismatches of an optimal planner (0 for the others), so the caller can
 /// exit non-zero on any.
 pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
-    // Every scenario brings its own endpoints.
-    let origin = Cell::new(0, 0);
-    let template = args
-        .plan
-        .options()
-        .query(origin, origin)
-        .map_err(|e| e.to_string())?;
+    let template = args.plan.template()?;
     let read =
         |path: &Path| std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()));
     let scenarios =
