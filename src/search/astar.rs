@@ -128,6 +128,11 @@ fn search(
     );
     counts.generated += 1;
 
+    // Deliberately kept apart from JPS's loop (`jps::search`), which has the same head and relax
+    // step: sharing both through `#[inline(always)]` helpers measured (callgrind, `plan_view`
+    // inclusive, 2026-12-15) -1.7 % / -1.5 % here but +1.1 % / +1.2 % for JPS on
+    // Paris_1_512 / random512-20-0 (register spills in `plan_view`, where JPS inlines), over the
+    // 1 % budget; a first version returning `Result<usize, Outcome>` cost A* +6.9 %.
     loop {
         let Some(Entry { cell, .. }) = scratch.open.pop() else {
             return Outcome::Exhausted;

@@ -379,6 +379,10 @@ fn search(
         .push(f_at(Cost::ZERO, start_index), start_index as u32);
     counts.generated += 1;
 
+    // Deliberately kept apart from A*'s loop (`astar::search`), which has the same head and relax
+    // step: sharing both through `#[inline(always)]` helpers cost +1.1 % / +1.2 % instructions
+    // here (callgrind, `plan_view` inclusive, Paris_1_512 / random512-20-0, 2026-12-15), over the
+    // 1 % budget — spills in `plan_view`, where both copies of this loop inline.
     while let Some(Entry { cell, .. }) = scratch.open.pop() {
         let cell = cell as usize;
         if scratch.is_closed(cell) {
