@@ -262,3 +262,61 @@ async fn unsupported_content_types_are_415() {
     }
     assert_eq!(api.get("/maps").await.ok(200), json!({"maps": []}));
 }
+
+/// Issue 12's repro, scaled down: an inflated copy of a pinned map used to be left out of the
+/// pinned total and never evicted, so the next upload that needed its room hit an `expect` in
+/// the store and answered 500. Now the copy is evicted like any derived data and the upload
+/// is stored.
+#[tokio::test]
+async fn inflated_copies_of_pinned_maps_make_room_for_uploads() {
+    let pinned_rows = random_rows(256, 256, 10, 1);
+    let upload_rows = random_rows(256, 256, 10, 2);
+    let pinned_grid = || gridplan::grid::parse_rows(&pinned_rows, &Default::default()).unwrap();
+    // Measure what the two maps count against the budget on a roomy server first.
+    let roomy = Api::default_config();
+    roomy
+        .state
+        .store
+        .insert(pinned_grid(), Some("pinned".into()), None, true)
+        .unwrap();
+    let pinned_bytes = roomy.get("/maps/pinned").await.ok(200)["memory_bytes"]
+        .as_u64()
+        .unwrap();
+    let upload_id = roomy.upload(&upload_rows).await;
+    let upload_bytes = roomy.get(&format!("/maps/{upload_id}")).await.ok(200)["memory_bytes"]
+        .as_u64()
+        .unwrap();
+
+    // Room for both maps, not for an inflated copy as well.
+    let api = Api::new(ServeConfig {
+        cache_bytes: (pinned_bytes + upload_bytes) as usize,
+        ..ServeConfig::default()
+    });
+    api.state
+        .store
+        .insert(pinned_grid(), Some("pinned".into()), None, true)
+        .unwrap();
+    let goal = (0..256)
+        .rev()
+        .find(|&x| free(&pinned_rows, x, 255))
+        .unwrap();
+    let inflated_plan = json!({"map_id": "pinned", "start": {"x": 0, "y": 0},
+        "goal": {"x": goal, "y": 255}, "inflate": 1});
+    // The start may be blocked once inflated; either way the copy is built and cached.
+    let first = api.plan(&inflated_plan).await;
+    assert_ne!(first.status.as_u16(), 500, "{}", first.text());
+    let with_copy = api.state.store.usage().1 as u64;
+    assert!(with_copy > pinned_bytes, "the inflated copy was cached");
+
+    let reply = api.post_text("/maps", map_text(&upload_rows, "\n")).await;
+    let stored = reply.ok(201);
+    assert_eq!(stored["id"], upload_id);
+    assert_eq!(
+        api.state.store.usage().1 as u64,
+        pinned_bytes + upload_bytes,
+        "the copy made room"
+    );
+    // The copy is rebuilt on demand.
+    let again = api.plan(&inflated_plan).await;
+    assert_eq!(again.status, first.status, "{}", again.text());
+}
