@@ -91,7 +91,6 @@ pub(crate) fn astar(
 }
 
 /// The search loop, generic over `f(g, dx, dy)` so that each heuristic gets its own inlined copy.
-///
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn search(
