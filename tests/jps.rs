@@ -135,3 +135,110 @@ fn jps_matches_the_published_optimal_lengths() {
         }
     }
 }
+
+/// A seeded value in `[0, 1)` for cell `(x, y)`: the SplitMix64 finaliser of the cell and seed.
+fn noise(seed: u64, x: u32, y: u32) -> f64 {
+    let mut z = seed ^ (u64::from(x) << 32 | u64::from(y)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    (z ^ (z >> 31)) as f64 / 2f64.powi(64)
+}
+
+/// A long, thin map: about 20 % of its cells blocked at random, except for a few lines along
+/// its long axis that are open over its middle three quarters — runs of tens of thousands of
+/// cells, longer than the jump table's 16-bit distances (`JumpTable::MAX_RUN`) count. Returns
+/// the map and, for each open line, its cross-axis coordinate.
+fn long_thin_map(width: u32, height: u32, seed: u64) -> (Grid, Vec<u32>) {
+    let wide = width >= height;
+    let (long, cross) = if wide {
+        (width, height)
+    } else {
+        (height, width)
+    };
+    let mut open_lines: Vec<u32> = [0, 1, cross / 2, cross / 2 + 1, cross / 2 + 2]
+        .into_iter()
+        .filter(|&b| b < cross)
+        .collect();
+    open_lines.dedup();
+    let grid = Grid::from_fn(width, height, |x, y| {
+        let (a, b) = if wide { (x, y) } else { (y, x) };
+        let in_band = a >= long / 8 && a < long / 8 * 7 && open_lines.contains(&b);
+        in_band || noise(seed, x, y) >= 0.2
+    });
+    (grid, open_lines)
+}
+
+/// On maps with runs longer than an `i16` counts, in both orientations, JPS with the jump table
+/// finds exactly what JPS scanning online finds, at A*'s cost: random pairs anywhere, and
+/// pairs on the open lines (the long runs, the goal within and beyond one saturated entry).
+#[test]
+fn jump_table_is_exact_on_runs_longer_than_sixteen_bits() {
+    let (mut a, mut b) = (Scratch::default(), Scratch::default());
+    for (width, height) in [(1, 70_000), (70_000, 1), (40_000, 40), (40, 40_000)] {
+        let seed = u64::from(width) * 31 + u64::from(height);
+        let (online, open_lines) = long_thin_map(width, height, seed);
+        let mut tabled = online.clone();
+        assert!(
+            tabled.prepare_jump_table().is_some(),
+            "{width} x {height} gets a table"
+        );
+        let wide = width >= height;
+        let long = width.max(height);
+        let cell = |a: u32, b: u32| {
+            if wide {
+                Cell::new(a, b)
+            } else {
+                Cell::new(b, a)
+            }
+        };
+        let mut pairs = Vec::new();
+        for i in 0..24u32 {
+            let r = |k: u32, n: u32| (noise(seed + 1, i, k) * f64::from(n)) as u32;
+            // Anywhere.
+            pairs.push((
+                cell(r(0, long), r(1, width.min(height))),
+                cell(r(2, long), r(3, width.min(height))),
+            ));
+            // Along the open band: same line every other time, up to its whole length apart.
+            let band = |k: u32| long / 8 + r(k, long / 8 * 6);
+            let line = |k: u32| open_lines[r(k, open_lines.len() as u32) as usize];
+            let from_line = line(4);
+            let to_line = if i % 2 == 0 { from_line } else { line(5) };
+            pairs.push((cell(band(6), from_line), cell(band(7), to_line)));
+        }
+        // The goal just within, exactly at and just beyond one saturated entry's reach.
+        let (first, line) = (long / 8, open_lines[0]);
+        for k in [32_765, 32_766, 32_767, 40_000] {
+            pairs.push((cell(first, line), cell(first + k, line)));
+            pairs.push((cell(first + k, line), cell(first, line)));
+        }
+        let mut found = 0;
+        for (start, goal) in pairs {
+            if !online.is_free(start) || !online.is_free(goal) {
+                continue;
+            }
+            let expected =
+                plan(&online, &Query::new(start, goal), &mut a, &Stop::never()).map(|p| p.cost);
+            let scanned = plan(&online, &jps(start, goal), &mut b, &Stop::never());
+            let looked_up = plan(&tabled, &jps(start, goal), &mut b, &Stop::never());
+            let what = format!("{width} x {height}, {start:?} -> {goal:?}");
+            match (&expected, &scanned, &looked_up) {
+                (Ok(cost), Ok(scanned), Ok(looked_up)) => {
+                    assert!((cost - looked_up.cost).abs() < 1e-6, "{what}: A* {cost}");
+                    assert_eq!(scanned.path, looked_up.path, "{what}");
+                    assert_eq!(scanned.stats.counts, looked_up.stats.counts, "{what}");
+                    check_path(&tabled, &looked_up.path, start, goal, Neighborhood::Eight)
+                        .unwrap_or_else(|e| panic!("{what}: {e}"));
+                    found += 1;
+                }
+                (Err(_), Err(_), Err(_)) => {}
+                _ => panic!(
+                    "{what}: A* {expected:?}, online {:?}, table {:?}",
+                    scanned.as_ref().map(|p| p.cost),
+                    looked_up.as_ref().map(|p| p.cost)
+                ),
+            }
+        }
+        assert!(found >= 30, "{width} x {height}: only {found} paths found");
+    }
+}

@@ -141,22 +141,40 @@ fn fill_row(grid: &mut Grid, y: usize, line: &[u8]) -> Result<(), MapError> {
     Ok(())
 }
 
+/// The one map type of Moving AI's grid benchmarks — every `.map` file of the benchmark sets
+/// says `type octile` — and the one this service plans on: 8-connected, diagonals cost √2.
+const MOVINGAI_TYPE: &str = "octile";
+
 /// Parses a Moving AI `.map` file: `type octile`, `height H`, `width W`, `map`, then H rows of W
 /// characters. LF and CRLF line endings are accepted; trailing blank lines are ignored.
+///
+/// Each header line may appear once (a repeated `height` has no right value to pick), and the
+/// `type`, when given, must be `octile`.
 pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> {
     // One final line ending is a terminator, not an empty row.
     let text = text.strip_suffix('\n').unwrap_or(text);
     let mut lines = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l));
-    let (mut width, mut height) = (None, None);
+    let (mut kind, mut width, mut height) = (None, None, None);
     loop {
         let Some(line) = lines.next() else {
             return Err(MapError::header("header ends before the `map` line"));
         };
         let mut words = line.split_whitespace();
         match (words.next(), words.next(), words.next()) {
-            (Some("type"), Some(_), None) => {}
-            (Some("height"), Some(v), None) => height = Some(parse_dimension("height", v)?),
-            (Some("width"), Some(v), None) => width = Some(parse_dimension("width", v)?),
+            (Some("type"), Some(v), None) => {
+                set_once(&mut kind, "type", v)?;
+                if v != MOVINGAI_TYPE {
+                    return Err(MapError::header(format!(
+                        "map type {v:?} is not supported (expected `type {MOVINGAI_TYPE}`)"
+                    )));
+                }
+            }
+            (Some("height"), Some(v), None) => {
+                set_once(&mut height, "height", parse_dimension("height", v)?)?
+            }
+            (Some("width"), Some(v), None) => {
+                set_once(&mut width, "width", parse_dimension("width", v)?)?
+            }
             (Some("map"), None, None) => break,
             (None, _, _) => {}
             _ => {
@@ -194,6 +212,17 @@ pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> 
         ));
     }
     Ok(grid)
+}
+
+/// Stores a header value, refusing a second line for the same key.
+fn set_once<T>(slot: &mut Option<T>, name: &str, value: T) -> Result<(), MapError> {
+    if slot.is_some() {
+        return Err(MapError::header(format!(
+            "the header gives `{name}` more than once"
+        )));
+    }
+    *slot = Some(value);
+    Ok(())
 }
 
 fn parse_dimension(name: &str, value: &str) -> Result<u64, MapError> {
@@ -302,6 +331,58 @@ mod tests {
             parse_movingai(zero, &LIMITS),
             Err(MapError::Invalid { row: None, .. })
         ));
+    }
+
+    #[test]
+    fn repeated_header_lines_are_refused() {
+        for (text, name) in [
+            (
+                "type octile\nheight 2\nwidth 3\nheight 1\nmap\n...\n",
+                "height",
+            ),
+            (
+                "type octile\nwidth 3\nheight 1\nwidth 3\nmap\n...\n",
+                "width",
+            ),
+            (
+                "type octile\nheight 1\ntype octile\nwidth 3\nmap\n...\n",
+                "type",
+            ),
+        ] {
+            assert_eq!(
+                parse_movingai(text, &LIMITS).unwrap_err(),
+                MapError::Invalid {
+                    row: None,
+                    column: None,
+                    reason: format!("the header gives `{name}` more than once"),
+                },
+                "{text:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn only_the_octile_type_is_accepted() {
+        for kind in ["octagonal", "Octile", "tile", "octile-corner", "4"] {
+            let text = format!("type {kind}\nheight 1\nwidth 3\nmap\n...\n");
+            assert_eq!(
+                parse_movingai(&text, &LIMITS).unwrap_err().to_string(),
+                format!("map type \"{kind}\" is not supported (expected `type octile`)")
+            );
+        }
+        // `type` without a value, or with two, is not a type line at all.
+        for line in ["type", "type octile extra"] {
+            let text = format!("{line}\nheight 1\nwidth 3\nmap\n...\n");
+            let error = parse_movingai(&text, &LIMITS).unwrap_err().to_string();
+            assert!(error.starts_with("unexpected header line"), "{error}");
+        }
+        // The type line stays optional, in any position before `map`.
+        for text in [
+            "height 1\nwidth 3\nmap\n...\n",
+            "height 1\nwidth 3\ntype octile\nmap\n...\n",
+        ] {
+            assert_eq!(parse_movingai(text, &LIMITS).unwrap().free_cells(), 3);
+        }
     }
 
     #[test]

@@ -7,14 +7,17 @@ pub use smooth::{bezier_smooth, points_free, polyline_length, remove_collinear, 
 use crate::grid::{Cell, Grid};
 use crate::search::Neighborhood;
 
-/// Length of a path: the sum of its steps' Euclidean lengths (1 straight, √2 diagonal).
+/// Length of a path: the sum of its steps' Euclidean lengths (1 straight, √2 diagonal); `0.0`
+/// for a path of one cell.
 pub fn path_cost(path: &[Cell]) -> f64 {
+    // A fold from +0.0 rather than `sum()`: an empty `f64` sum is -0.0 (IEEE's additive
+    // identity, rust-lang/rust#129321), which clients would see as `"path_cost": -0.0`.
     path.windows(2)
         .map(|w| {
             let (dx, dy) = step(w[0], w[1]);
             ((dx * dx + dy * dy) as f64).sqrt()
         })
-        .sum()
+        .fold(0.0, |total, length| total + length)
 }
 
 /// Number of interior path cells where the direction of travel changes — the paper's

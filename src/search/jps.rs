@@ -28,7 +28,7 @@
 
 use super::astar::{Counts, Outcome};
 use super::cost::Cost;
-use super::jump_table::{components, JumpTable};
+use super::jump_table::{components, is_far, JumpTable};
 use super::moves::{Direction, MoveTable};
 use super::open_list::Entry;
 use super::scratch::Scratch;
@@ -98,7 +98,17 @@ struct Jumper<'a> {
     goal_transposed: usize,
 }
 
-impl Jumper<'_> {
+impl<'a> Jumper<'a> {
+    fn new(grid: &'a Grid, moves: &'a MoveTable, goal: usize) -> Self {
+        Self {
+            grid,
+            moves,
+            stride: grid.stride(),
+            goal,
+            goal_transposed: grid.transposed_index(goal),
+        }
+    }
+
     /// First jump point after `from` scanning towards higher indices of a bit layout in which
     /// the neighbouring lines are `s` apart: east along a row (`s` = row stride), or south down
     /// a column of the transposed layout (`s` = column stride). One 64-bit window each of the
@@ -224,8 +234,10 @@ impl Jumps for Jumper<'_> {
     }
 }
 
-/// The jumps looked up in a map's [`JumpTable`]; only the goal is checked here.
-struct TableJumper<'a> {
+/// The jumps looked up in a map's [`JumpTable`]; only the goal is checked here. `FAR_RUNS` is
+/// whether the table has [far](is_far) entries (a side over [`JumpTable::MAX_RUN`] cells); on
+/// all other maps the far branch is compiled out, leaving the lookups exactly as they were.
+struct TableJumper<'a, const FAR_RUNS: bool> {
     table: &'a JumpTable,
     offsets: [isize; 8],
     stride: usize,
@@ -235,7 +247,18 @@ struct TableJumper<'a> {
     goal_y: usize,
 }
 
-impl TableJumper<'_> {
+impl<'a, const FAR_RUNS: bool> TableJumper<'a, FAR_RUNS> {
+    fn new(table: &'a JumpTable, moves: &MoveTable, stride: usize, goal: usize) -> Self {
+        Self {
+            table,
+            offsets: moves.offsets,
+            stride,
+            goal,
+            goal_x: goal % stride,
+            goal_y: goal / stride,
+        }
+    }
+
     /// How many steps along `d` from `from` the goal lies, if it lies on that ray at all.
     #[inline(always)]
     fn goal_steps(&self, from: usize, d: Direction) -> Option<usize> {
@@ -253,12 +276,27 @@ impl TableJumper<'_> {
     fn step(&self, from: usize, d: Direction, k: usize) -> usize {
         (from as isize + self.offsets[d as usize] * k as isize) as usize
     }
+
+    /// [`Jumps::straight`] from a cell whose entry is [far](is_far): the goal if it lies within
+    /// the run's first `MAX_RUN` steps, else whatever the lookup `MAX_RUN` steps on finds.
+    #[cold]
+    #[inline(never)]
+    fn straight_far(&self, from: usize, d: Direction) -> Option<usize> {
+        let run = JumpTable::MAX_RUN as usize;
+        if self.goal_steps(from, d).is_some_and(|j| j <= run) {
+            return Some(self.goal);
+        }
+        self.straight(self.step(from, d, run), d)
+    }
 }
 
-impl Jumps for TableJumper<'_> {
+impl<const FAR_RUNS: bool> Jumps for TableJumper<'_, FAR_RUNS> {
     #[inline(always)]
     fn straight(&self, from: usize, d: Direction) -> Option<usize> {
         let distance = self.table.get(from, d);
+        if FAR_RUNS && is_far(distance) {
+            return self.straight_far(from, d);
+        }
         if let Some(j) = self.goal_steps(from, d) {
             if j <= distance.unsigned_abs() as usize {
                 return Some(self.goal);
@@ -267,9 +305,11 @@ impl Jumps for TableJumper<'_> {
         (distance > 0).then(|| self.step(from, d, distance as usize))
     }
 
+    /// Diagonal entries are never [far](is_far): no map in the table's size has a side that long.
     #[inline(always)]
     fn diagonal(&self, from: usize, d: Direction) -> Option<usize> {
         let distance = self.table.get(from, d);
+        debug_assert!(!is_far(distance), "a diagonal run longer than MAX_RUN");
         let reach = distance.unsigned_abs() as usize;
         // Steps towards the goal along each axis of `d`; both positive when the goal lies in
         // the quadrant the run heads into.
@@ -322,25 +362,16 @@ pub(crate) fn jps(
     let stride = grid.stride();
     let goal_index = grid.padded_index(goal);
     match grid.jump_table() {
+        Some(table) if table.has_far_runs() => {
+            let jumper = TableJumper::<true>::new(table, moves, stride, goal_index);
+            search(grid, moves, &jumper, start, goal, scratch, stop, counts)
+        }
         Some(table) => {
-            let jumper = TableJumper {
-                table,
-                offsets: moves.offsets,
-                stride,
-                goal: goal_index,
-                goal_x: goal_index % stride,
-                goal_y: goal_index / stride,
-            };
+            let jumper = TableJumper::<false>::new(table, moves, stride, goal_index);
             search(grid, moves, &jumper, start, goal, scratch, stop, counts)
         }
         None => {
-            let jumper = Jumper {
-                grid,
-                moves,
-                stride,
-                goal: goal_index,
-                goal_transposed: grid.transposed_index(goal_index),
-            };
+            let jumper = Jumper::new(grid, moves, goal_index);
             search(grid, moves, &jumper, start, goal, scratch, stop, counts)
         }
     }
@@ -478,54 +509,92 @@ mod tests {
     use super::*;
     use crate::grid::random_map;
 
+    /// Asserts that the table gives exactly the online jumps from every cell of `froms`, in
+    /// every direction, towards each goal of `goals` (padded indices of free cells).
+    fn assert_table_matches_online(grid: &Grid, goals: &[usize], froms: &[usize], what: &str) {
+        let mut tabled = grid.clone();
+        tabled.prepare_jump_table().unwrap();
+        let table = tabled.jump_table().unwrap();
+        let moves = MoveTable::new(grid, crate::search::Neighborhood::Eight);
+        let stride = grid.stride();
+        for &goal in goals {
+            let online = Jumper::new(grid, &moves, goal);
+            let far = TableJumper::<true>::new(table, &moves, stride, goal);
+            // The lookups without the far branch must agree too wherever `jps` would use them.
+            let near = (!table.has_far_runs())
+                .then(|| TableJumper::<false>::new(table, &moves, stride, goal));
+            for &from in froms {
+                for d in Direction::ALL {
+                    let expected = jump(&online, from, d);
+                    let at = || format!("{what}: from {from} {d:?}, goal {goal}");
+                    assert_eq!(expected, jump(&far, from, d), "{}", at());
+                    if let Some(near) = &near {
+                        assert_eq!(expected, jump(near, from, d), "{} (no far branch)", at());
+                    }
+                }
+            }
+        }
+    }
+
+    /// The jump from `from` along `d`, straight or diagonal.
+    fn jump(jumps: &impl Jumps, from: usize, d: Direction) -> Option<usize> {
+        if d.is_diagonal() {
+            jumps.diagonal(from, d)
+        } else {
+            jumps.straight(from, d)
+        }
+    }
+
+    fn free_cells(grid: &Grid) -> Vec<usize> {
+        (0..grid.padded_len())
+            .filter(|&i| grid.is_free_padded(i))
+            .collect()
+    }
+
     /// The table must give exactly the online jumps: every free cell, every direction, several
     /// goals (on the cell's row, column and diagonals, and elsewhere), on random grids.
     #[test]
     fn table_jumps_equal_online_jumps() {
         for seed in 0..60u64 {
             let n = 5 + (seed % 30) as u32;
-            let mut grid = random_map(n, n + 3, 0.1 + (seed % 4) as f64 * 0.1, seed);
-            let online_grid = grid.clone();
-            grid.prepare_jump_table().unwrap();
-            let table = grid.jump_table().unwrap();
-            let moves = MoveTable::new(&grid, crate::search::Neighborhood::Eight);
-            let stride = grid.stride();
-            let free: Vec<usize> = (0..grid.padded_len())
-                .filter(|&i| grid.is_free_padded(i))
-                .collect();
+            let grid = random_map(n, n + 3, 0.1 + (seed % 4) as f64 * 0.1, seed);
+            let free = free_cells(&grid);
             for (k, &goal) in free.iter().enumerate().step_by(7) {
-                let online = Jumper {
-                    grid: &online_grid,
-                    moves: &moves,
-                    stride,
-                    goal,
-                    goal_transposed: grid.transposed_index(goal),
-                };
-                let tabled = TableJumper {
-                    table,
-                    offsets: moves.offsets,
-                    stride,
-                    goal,
-                    goal_x: goal % stride,
-                    goal_y: goal / stride,
-                };
-                for &from in free.iter().skip(k % 3).step_by(2) {
-                    for d in Direction::ALL {
-                        let (a, b) = if d.is_diagonal() {
-                            (online.diagonal(from, d), tabled.diagonal(from, d))
-                        } else {
-                            (online.straight(from, d), tabled.straight(from, d))
-                        };
-                        assert_eq!(
-                            a,
-                            b,
-                            "seed {seed}: from {:?} {d:?}, goal {:?}",
-                            grid.cell_at(from),
-                            grid.cell_at(goal)
-                        );
-                    }
-                }
+                let froms: Vec<usize> = free.iter().copied().skip(k % 3).step_by(2).collect();
+                assert_table_matches_online(&grid, &[goal], &froms, &format!("seed {seed}"));
             }
+        }
+    }
+
+    /// The same where straight runs are longer than [`JumpTable::MAX_RUN`], in both orientations.
+    /// Column 0 (beside the border) is open from row 8 to row 69 989; the one blocked cell of
+    /// column 1, at row 36 000, makes jump points beside it in column 0. So column 0 has far runs
+    /// ending at a wall and far runs ending at a jump point, and diagonals from column 1 into
+    /// column 0 stop only for the latter. Columns 2 to 4 are randomly blocked.
+    #[test]
+    fn table_jumps_equal_online_jumps_on_runs_longer_than_an_i16() {
+        let free = |x: u32, y: u32| match x {
+            0 => (8..69_990).contains(&y),
+            1 => y != 36_000,
+            // A fixed pseudo-random 15 % blocked (a multiplicative hash of the cell).
+            _ => (y.wrapping_mul(2_654_435_761) ^ x << 7) % 100 >= 15,
+        };
+        for wide in [false, true] {
+            let grid = if wide {
+                Grid::from_fn(70_000, 5, |x, y| free(y, x))
+            } else {
+                Grid::from_fn(5, 70_000, free)
+            };
+            let cell = |x, y| {
+                grid.padded_index(if wide {
+                    Cell::new(y, x)
+                } else {
+                    Cell::new(x, y)
+                })
+            };
+            let goals = [cell(0, 150), cell(0, 69_000), cell(1, 40_001)];
+            let froms: Vec<usize> = free_cells(&grid).into_iter().step_by(11).collect();
+            assert_table_matches_online(&grid, &goals, &froms, &format!("wide {wide}"));
         }
     }
 }

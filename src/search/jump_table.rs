@@ -10,6 +10,18 @@
 //! on the line within reach, and a diagonal run when the goal's row or column crosses the run
 //! within reach, at the one cell from which a straight run can see it.
 //!
+//! # Runs longer than an `i16`
+//! A map may be one row or one column of millions of cells, so a straight run can be longer
+//! than an `i16` counts. Distances up to [`JumpTable::MAX_RUN`] are stored as they are; a longer
+//! run stores one of two reserved *far* values (see [`is_far`]), which say: the next `MAX_RUN`
+//! cells are free and none of them is a jump point, so continue the lookup from the entry
+//! `MAX_RUN` cells on. A lookup thus takes one extra step per `MAX_RUN` cells. Tables of
+//! ordinary maps (no side over `MAX_RUN` cells) have no far entries and say so
+//! ([`JumpTable::has_far_runs`]), and `jps` looks them up without the far branch at all. The
+//! two far values differ only in whether the run ends at a jump point or at a wall, which the
+//! build of the diagonals needs. A diagonal run is never far: it is shorter than the map's
+//! shorter side, at most √[`JumpTable::MAX_CELLS`] = 2048 cells.
+//!
 //! With the table every jump is a lookup and a few comparisons instead of a scan, whatever its
 //! length. It costs 16 bytes per cell (eight `i16`, one cache line per four cells), which is why
 //! it is built only for maps of at most [`JumpTable::MAX_CELLS`] cells, once, when a map is
@@ -22,6 +34,8 @@ use crate::grid::Grid;
 #[derive(Clone, PartialEq, Eq)]
 pub struct JumpTable {
     distances: Vec<[i16; 8]>,
+    /// Whether some entries may be [far](is_far): a side is longer than [`Self::MAX_RUN`].
+    far_runs: bool,
 }
 
 impl std::fmt::Debug for JumpTable {
@@ -36,9 +50,13 @@ impl JumpTable {
     /// Bytes per padded cell.
     pub const BYTES_PER_CELL: usize = std::mem::size_of::<[i16; 8]>();
 
-    /// The largest map (in cells) that gets a table: 2048 × 2048, 64 MiB of table. Distances
-    /// must also fit an `i16`, which every map within this size does.
+    /// The largest map (in cells) that gets a table: 2048 × 2048, 64 MiB of table. Any shape
+    /// within this size gets one; runs longer than [`Self::MAX_RUN`] are stored as far values.
     pub const MAX_CELLS: u64 = 2048 * 2048;
+
+    /// The longest run an entry states exactly, in steps; longer ones are *far* (see the module
+    /// documentation of `jump_table.rs`).
+    pub const MAX_RUN: i16 = i16::MAX - 1;
 
     /// Builds the table, or returns `None` for a map larger than [`Self::MAX_CELLS`].
     ///
@@ -46,49 +64,28 @@ impl JumpTable {
     /// in that direction first, so a cell's distance follows from its neighbour's: O(cells).
     pub fn build(grid: &Grid) -> Option<Self> {
         let cells = u64::from(grid.width()) * u64::from(grid.height());
-        if cells > Self::MAX_CELLS || grid.width() >= i16::MAX as u32 {
+        if cells > Self::MAX_CELLS {
             return None;
         }
-        let moves = MoveTable::new(grid, Neighborhood::Eight);
-        let len = grid.padded_len();
-        let mut distances = vec![[0i16; 8]; len];
-        // `Direction::ALL` lists the straight directions first: diagonal distances are defined
-        // through them.
-        for d in Direction::ALL {
-            let offset = moves.offsets[d as usize];
-            // Visit the successor (`p = c + offset`) before the cell itself.
-            let order: Box<dyn Iterator<Item = usize>> = if offset > 0 {
-                Box::new((0..len).rev())
-            } else {
-                Box::new(0..len)
-            };
-            let bit = 1u8 << d as u8;
-            for c in order {
-                if !grid.is_free_padded(c) {
-                    continue;
-                }
-                let p = (c as isize + offset) as usize;
-                distances[c][d as usize] = if d.is_diagonal() {
-                    if moves.legal[grid.neighbour_mask(c) as usize] & bit == 0 {
-                        0
-                    } else {
-                        let (h, v) = components(d);
-                        if distances[p][h as usize] > 0 || distances[p][v as usize] > 0 {
-                            1
-                        } else {
-                            extend(distances[p][d as usize])
-                        }
-                    }
-                } else if !grid.is_free_padded(p) {
-                    0
-                } else if super::jps::is_forced(d, grid.neighbour_mask(p)) {
-                    1
-                } else {
-                    extend(distances[p][d as usize])
-                };
-            }
-        }
-        Some(Self { distances })
+        // Only a map with a side longer than `MAX_RUN` can have a run that long; the others
+        // skip the saturating arithmetic, in the build and in the lookups of `jps`.
+        let far_runs = grid.width().max(grid.height()) > Self::MAX_RUN as u32;
+        let distances = if far_runs {
+            fill::<true>(grid)
+        } else {
+            fill::<false>(grid)
+        };
+        Some(Self {
+            distances,
+            far_runs,
+        })
+    }
+
+    /// Whether entries may be [far](is_far), so lookups must check for them; false for every
+    /// map with both sides within [`Self::MAX_RUN`] cells.
+    #[inline]
+    pub(crate) fn has_far_runs(&self) -> bool {
+        self.far_runs
     }
 
     /// The signed distance from padded cell `cell` in direction `d`.
@@ -103,9 +100,89 @@ impl JumpTable {
     }
 }
 
+// Every map within `MAX_CELLS` has a side shorter than `MAX_RUN`, so its diagonal runs are never
+// far: the diagonal lookups of `jps.rs` rely on it.
+const _: () =
+    assert!((JumpTable::MAX_RUN as u64) * (JumpTable::MAX_RUN as u64) > JumpTable::MAX_CELLS);
+
+/// A far run that ends at a jump point, more than [`JumpTable::MAX_RUN`] steps away.
+const FAR_TO_JUMP_POINT: i16 = i16::MIN + 1;
+/// A far run that ends at a wall, after more than [`JumpTable::MAX_RUN`] free steps.
+const FAR_TO_WALL: i16 = i16::MIN;
+
+/// Whether an entry is one of the two far values: the next [`JumpTable::MAX_RUN`] cells along
+/// the run are free and none of them is a jump point, and the lookup continues from the entry
+/// of the cell `MAX_RUN` steps on (which is free, so it has one).
+#[inline(always)]
+pub(crate) fn is_far(distance: i16) -> bool {
+    distance < -JumpTable::MAX_RUN
+}
+
+/// The distances of every padded cell, direction by direction. `SATURATE` turns on the far
+/// values, needed only when a run can be longer than [`JumpTable::MAX_RUN`].
+fn fill<const SATURATE: bool>(grid: &Grid) -> Vec<[i16; 8]> {
+    let moves = MoveTable::new(grid, Neighborhood::Eight);
+    let len = grid.padded_len();
+    let mut distances = vec![[0i16; 8]; len];
+    // `Direction::ALL` lists the straight directions first: diagonal distances are defined
+    // through them.
+    for d in Direction::ALL {
+        let offset = moves.offsets[d as usize];
+        // Visit the successor (`p = c + offset`) before the cell itself.
+        let order: Box<dyn Iterator<Item = usize>> = if offset > 0 {
+            Box::new((0..len).rev())
+        } else {
+            Box::new(0..len)
+        };
+        let bit = 1u8 << d as u8;
+        for c in order {
+            if !grid.is_free_padded(c) {
+                continue;
+            }
+            let p = (c as isize + offset) as usize;
+            distances[c][d as usize] = if d.is_diagonal() {
+                if moves.legal[grid.neighbour_mask(c) as usize] & bit == 0 {
+                    0
+                } else {
+                    let (h, v) = components(d);
+                    if finds_jump_point::<SATURATE>(distances[p][h as usize])
+                        || finds_jump_point::<SATURATE>(distances[p][v as usize])
+                    {
+                        1
+                    } else {
+                        extend::<SATURATE>(distances[p][d as usize])
+                    }
+                }
+            } else if !grid.is_free_padded(p) {
+                0
+            } else if super::jps::is_forced(d, grid.neighbour_mask(p)) {
+                1
+            } else {
+                extend::<SATURATE>(distances[p][d as usize])
+            };
+        }
+    }
+    distances
+}
+
+/// Whether a run with this entry ends at a jump point, however far.
+#[inline(always)]
+fn finds_jump_point<const SATURATE: bool>(distance: i16) -> bool {
+    distance > 0 || SATURATE && distance == FAR_TO_JUMP_POINT
+}
+
 /// The distance one step further back along a run: a jump point one step further away, or one
-/// more free step before the wall.
-fn extend(next: i16) -> i16 {
+/// more free step before the wall — far once that is more than [`JumpTable::MAX_RUN`] steps.
+#[inline(always)]
+fn extend<const SATURATE: bool>(next: i16) -> i16 {
+    if SATURATE {
+        match next {
+            FAR_TO_JUMP_POINT | FAR_TO_WALL => return next,
+            JumpTable::MAX_RUN => return FAR_TO_JUMP_POINT,
+            n if n == -JumpTable::MAX_RUN => return FAR_TO_WALL,
+            _ => {}
+        }
+    }
     if next > 0 {
         next + 1
     } else {
