@@ -7,105 +7,25 @@
 //! - A Moving AI header with a repeated `height`/`width` line, or a `type` other than `octile`,
 //!   was accepted.
 //!
-//! Run: `cargo test --release --test regressions`.
+//! Run: `cargo test --release --test regressions`. The client is the harness's (`tests/common/`).
 
-use axum::body::{Body, Bytes};
-use axum::http::{header, Method, Request, StatusCode};
-use gridplan::config::ServeConfig;
+mod common;
+
+use common::*;
 use gridplan::grid::{parse_rows, Cell, MapLimits};
-use gridplan::http::{router, AppService, AppState};
 use gridplan::path::path_cost;
 use gridplan::search::{plan, Algorithm, Query, Scratch, Stop};
-use http_body_util::BodyExt;
 use serde_json::{json, Value};
-use tower::ServiceExt;
-
-/// A router on fresh default state, and the few requests these tests send.
-struct Api {
-    app: AppService,
-}
-
-impl Api {
-    fn new() -> Self {
-        Self {
-            app: router(AppState::new(ServeConfig::default())),
-        }
-    }
-
-    async fn send(&self, method: Method, uri: &str, content_type: &str, body: String) -> Reply {
-        let request = Request::builder()
-            .method(method)
-            .uri(uri)
-            .header(header::CONTENT_TYPE, content_type)
-            .body(Body::from(body))
-            .expect("request");
-        let response = self.app.clone().oneshot(request).await.expect("infallible");
-        let (parts, body) = response.into_parts();
-        Reply {
-            status: parts.status,
-            body: body.collect().await.expect("body").to_bytes(),
-        }
-    }
-
-    async fn post_json(&self, uri: &str, body: &Value) -> Reply {
-        self.send(Method::POST, uri, "application/json", body.to_string())
-            .await
-    }
-
-    async fn post_text(&self, uri: &str, text: &str) -> Reply {
-        self.send(Method::POST, uri, "text/plain", text.to_string())
-            .await
-    }
-
-    /// Uploads a map given as JSON rows and returns its id.
-    async fn upload_rows(&self, rows: &[String]) -> String {
-        let reply = self.post_json("/maps", &json!({ "rows": rows })).await;
-        assert!(
-            reply.status == StatusCode::CREATED || reply.status == StatusCode::OK,
-            "upload failed: {} {}",
-            reply.status,
-            reply.text()
-        );
-        reply.json()["id"].as_str().expect("id").to_string()
-    }
-}
-
-/// One answer, fully read.
-struct Reply {
-    status: StatusCode,
-    body: Bytes,
-}
-
-impl Reply {
-    fn text(&self) -> String {
-        String::from_utf8_lossy(&self.body).into_owned()
-    }
-
-    fn json(&self) -> Value {
-        serde_json::from_slice(&self.body)
-            .unwrap_or_else(|e| panic!("body is not JSON ({e}): {}", self.text()))
-    }
-
-    /// Asserts the status and returns the JSON body.
-    fn expect(&self, status: u16) -> Value {
-        assert_eq!(self.status.as_u16(), status, "body: {}", self.text());
-        self.json()
-    }
-}
-
-fn point(x: u32, y: u32) -> Value {
-    json!({"x": x, "y": y})
-}
 
 /// A single open column of 65 537 rows: vertical jumps of 65 536 steps, more than an `i16`
 /// holds. Every planner must find the straight path of cost 65 536.
 #[tokio::test]
 async fn jps_plans_on_a_column_taller_than_sixteen_bit_distances() {
-    let api = Api::new();
+    let api = Api::default_config();
     let rows = vec![".".to_string(); 65_537];
-    let id = api.upload_rows(&rows).await;
+    let id = api.upload(&rows).await;
     let request = |extra: Value| {
-        let mut body = json!({"map_id": id, "start": point(0, 0), "goal": point(0, 65_536)});
+        let mut body = json!({"map_id": id, "start": point((0, 0)), "goal": point((0, 65_536))});
         body.as_object_mut()
             .unwrap()
             .extend(extra.as_object().unwrap().clone());
@@ -116,8 +36,7 @@ async fn jps_plans_on_a_column_taller_than_sixteen_bit_distances() {
         json!({"algorithm": "jps"}),
         json!({"algorithm": "improved_astar", "preset": "balanced"}),
     ] {
-        let body = api.post_json("/plan", &request(extra.clone())).await;
-        let body = body.expect(200);
+        let body = api.plan(&request(extra.clone())).await.ok(200);
         assert_eq!(
             body["stats"]["path_cost"].as_f64(),
             Some(65_536.0),
@@ -130,11 +49,11 @@ async fn jps_plans_on_a_column_taller_than_sixteen_bit_distances() {
     let body = api
         .post_json(
             "/plan",
-            &json!({"map_id": id, "start": point(0, 65_536), "goal": point(0, 0),
+            &json!({"map_id": id, "start": point((0, 65_536)), "goal": point((0, 0)),
                     "algorithm": "jps"}),
         )
         .await
-        .expect(200);
+        .ok(200);
     assert_eq!(body["stats"]["path_cost"].as_f64(), Some(65_536.0));
 }
 
@@ -168,16 +87,15 @@ fn start_equal_goal_costs_positive_zero_in_the_core() {
 /// ... and on the wire.
 #[tokio::test]
 async fn start_equal_goal_costs_positive_zero_over_http() {
-    let api = Api::new();
+    let api = Api::default_config();
     for algorithm in ["astar", "dijkstra", "jps", "improved_astar"] {
         let reply = api
-            .post_json(
-                "/plan",
-                &json!({"map": {"rows": ["...", ".@."]}, "start": point(2, 1),
-                        "goal": point(2, 1), "algorithm": algorithm}),
+            .plan(
+                &json!({"map": {"rows": ["...", ".@."]}, "start": point((2, 1)),
+                          "goal": point((2, 1)), "algorithm": algorithm}),
             )
             .await;
-        let body = reply.expect(200);
+        let body = reply.ok(200);
         let cost = body["stats"]["path_cost"].as_f64().expect("path_cost");
         assert!(
             cost == 0.0 && cost.is_sign_positive(),
@@ -189,19 +107,33 @@ async fn start_equal_goal_costs_positive_zero_over_http() {
             "{algorithm}: {}",
             reply.text()
         );
+        // Bezier smoothing (the improved preset) measures its one-point curve the same way.
+        if let Some(length) = body["stats"]["smoothed_length"].as_f64() {
+            assert!(
+                length == 0.0 && length.is_sign_positive(),
+                "{algorithm}: {length:?}"
+            );
+            assert!(
+                !reply.text().contains("-0.0"),
+                "{algorithm}: {}",
+                reply.text()
+            );
+        }
     }
 }
 
 /// The `invalid_map` answer for a `.map` upload: its message.
 async fn invalid_map(api: &Api, text: &str) -> String {
-    let body = api.post_text("/maps", text).await.expect(422);
-    assert_eq!(body["code"], "invalid_map", "{body}");
+    let body = api
+        .post_text("/maps", text.to_string())
+        .await
+        .error(422, "invalid_map");
     body["message"].as_str().expect("message").to_string()
 }
 
 #[tokio::test]
 async fn repeated_size_lines_are_invalid_maps() {
-    let api = Api::new();
+    let api = Api::default_config();
     let message = invalid_map(&api, "type octile\nheight 2\nheight 1\nwidth 3\nmap\n...\n").await;
     assert!(message.contains("`height` more than once"), "{message}");
     let message = invalid_map(&api, "type octile\nwidth 3\nheight 1\nwidth 2\nmap\n...\n").await;
@@ -212,7 +144,7 @@ async fn repeated_size_lines_are_invalid_maps() {
 
 #[tokio::test]
 async fn map_types_other_than_octile_are_invalid_maps() {
-    let api = Api::new();
+    let api = Api::default_config();
     for kind in ["octagonal", "Octile", "tile", "octile-corner"] {
         let text = format!("type {kind}\nheight 1\nwidth 3\nmap\n...\n");
         let message = invalid_map(&api, &text).await;
@@ -223,7 +155,10 @@ async fn map_types_other_than_octile_are_invalid_maps() {
     }
     // What every Moving AI file says is still fine.
     let reply = api
-        .post_text("/maps", "type octile\nheight 1\nwidth 3\nmap\n...\n")
+        .post_text(
+            "/maps",
+            "type octile\nheight 1\nwidth 3\nmap\n...\n".to_string(),
+        )
         .await;
     assert!(reply.status.is_success(), "{}", reply.text());
 }

@@ -194,7 +194,11 @@ pub fn points_free(grid: &Grid, points: &[Point]) -> bool {
 
 /// Length of a polyline: the sum of its segments' Euclidean lengths, in cells.
 pub fn polyline_length(points: &[Point]) -> f64 {
-    points.windows(2).map(|w| dist(w[0], w[1])).sum()
+    // From +0.0, as in `path_cost`: an empty `f64` sum is -0.0.
+    points
+        .windows(2)
+        .map(|w| dist(w[0], w[1]))
+        .fold(0.0, |total, length| total + length)
 }
 
 #[cfg(test)]

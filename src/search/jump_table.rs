@@ -51,20 +51,28 @@ impl JumpTable {
     pub const BYTES_PER_CELL: usize = std::mem::size_of::<[i16; 8]>();
 
     /// The largest map (in cells) that gets a table: 2048 × 2048, 64 MiB of table. Any shape
-    /// within this size gets one; runs longer than [`Self::MAX_RUN`] are stored as far values.
+    /// within this size gets one, runs longer than [`Self::MAX_RUN`] stored as far values —
+    /// unless its padded cells exceed [`Self::MAX_PADDED_CELLS`].
     pub const MAX_CELLS: u64 = 2048 * 2048;
+
+    /// The most padded cells (the map plus its one-cell border) a table is built for: twice
+    /// [`Self::MAX_CELLS`], so no table passes 128 MiB. The border costs a thin map up to
+    /// twice its own cells (a 1-wide map pads to 3 columns); without this bound a 4 million × 1
+    /// map would take a 200 MB table, where its online scans are cheap anyway.
+    pub const MAX_PADDED_CELLS: u64 = 2 * Self::MAX_CELLS;
 
     /// The longest run an entry states exactly, in steps; longer ones are *far* (see the module
     /// documentation of `jump_table.rs`).
     pub const MAX_RUN: i16 = i16::MAX - 1;
 
-    /// Builds the table, or returns `None` for a map larger than [`Self::MAX_CELLS`].
+    /// Builds the table, or returns `None` for a map larger than [`Self::MAX_CELLS`] (or
+    /// [`Self::MAX_PADDED_CELLS`] with its border).
     ///
     /// Each direction is one pass over the cells in the order that visits a cell's successor
     /// in that direction first, so a cell's distance follows from its neighbour's: O(cells).
     pub fn build(grid: &Grid) -> Option<Self> {
         let cells = u64::from(grid.width()) * u64::from(grid.height());
-        if cells > Self::MAX_CELLS {
+        if cells > Self::MAX_CELLS || grid.padded_len() as u64 > Self::MAX_PADDED_CELLS {
             return None;
         }
         // Only a map with a side longer than `MAX_RUN` can have a run that long; the others
@@ -198,5 +206,28 @@ pub(crate) fn components(d: Direction) -> (Direction, Direction) {
         Direction::SW => (Direction::W, Direction::S),
         Direction::NW => (Direction::W, Direction::N),
         _ => unreachable!("components() takes a diagonal direction"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table's memory stays bounded whatever the shape: thin maps pay for their border.
+    #[test]
+    fn tables_are_built_within_the_cell_and_padded_cell_bounds() {
+        let open = |w, h| Grid::from_fn(w, h, |_, _| true);
+        assert!(JumpTable::build(&open(2048, 2048)).is_some());
+        assert!(JumpTable::build(&open(1, 70_000)).is_some(), "a tall strip");
+        assert!(
+            JumpTable::build(&open(2049, 2048)).is_none(),
+            "over MAX_CELLS"
+        );
+        // 3 × 3 000 002 padded cells: more than twice MAX_CELLS, though the map is within it.
+        let thin = open(3_000_000, 1);
+        assert!(u64::from(thin.width()) <= JumpTable::MAX_CELLS);
+        assert!(JumpTable::build(&thin).is_none(), "over MAX_PADDED_CELLS");
+        let table = JumpTable::build(&open(1_000_000, 1)).expect("within both bounds");
+        assert!(table.memory_bytes() as u64 <= JumpTable::MAX_PADDED_CELLS * 16);
     }
 }
