@@ -135,12 +135,12 @@ impl Inner {
         true
     }
 
-    /// The least recently used unpinned map or variant.
-    fn least_recently_used(&self) -> Option<Victim> {
+    /// The least recently used unpinned map or variant, other than the map `keep`.
+    fn least_recently_used(&self, keep: Option<&str>) -> Option<Victim> {
         let map = self
             .maps
             .iter()
-            .filter(|(_, s)| !s.map.pinned)
+            .filter(|(id, s)| !s.map.pinned && Some(id.as_str()) != keep)
             .min_by_key(|(_, s)| s.last_used)
             .map(|(id, s)| (s.last_used, Victim::Map(id.clone())));
         let variant = self
@@ -154,14 +154,24 @@ impl Inner {
         }
     }
 
-    /// Evicts least recently used maps and variants until `needed` more bytes fit `budget`.
-    fn make_room(&mut self, budget: usize, needed: usize) -> Result<(), StoreError> {
-        let available = budget.saturating_sub(self.pinned_bytes);
+    /// Evicts least recently used maps and variants until `needed` more bytes fit `budget`,
+    /// never the pinned maps nor the map `keep` (the one a new variant belongs to).
+    fn make_room(
+        &mut self,
+        budget: usize,
+        needed: usize,
+        keep: Option<&str>,
+    ) -> Result<(), StoreError> {
+        let kept = keep
+            .and_then(|id| self.maps.get(id))
+            .filter(|slot| !slot.map.pinned)
+            .map_or(0, |slot| slot.map.memory_bytes());
+        let available = budget.saturating_sub(self.pinned_bytes + kept);
         if needed > available {
             return Err(StoreError::CacheFull { needed, available });
         }
         while self.bytes + needed > budget {
-            match self.least_recently_used() {
+            match self.least_recently_used(keep) {
                 Some(Victim::Map(id)) => {
                     self.remove(&id);
                     tracing::info!(map_id = %id, "evicted map from cache");
@@ -172,8 +182,8 @@ impl Inner {
                     }
                     tracing::info!(map_id = %id, inflate = variant.inflate, "evicted map variant from cache");
                 }
-                // Only pinned maps are left, and they leave room for `needed` (checked above),
-                // so this is unreachable; refusing is still the safe answer.
+                // Only pinned and kept maps are left, and they leave room for `needed` (checked
+                // above), so this is unreachable; refusing is still the safe answer.
                 None => return Err(StoreError::CacheFull { needed, available }),
             }
         }
@@ -263,7 +273,7 @@ impl MapStore {
         if pinned {
             inner.pinned_bytes += needed;
         } else {
-            inner.make_room(self.budget, needed)?;
+            inner.make_room(self.budget, needed, None)?;
         }
         inner.bytes += needed;
         let last_used = inner.tick();
@@ -293,7 +303,8 @@ impl MapStore {
             return;
         }
         let needed = map.memory_bytes();
-        if inner.make_room(self.budget, needed).is_err() {
+        // Never at the cost of its own map: a variant is worth less than what it derives from.
+        if inner.make_room(self.budget, needed, Some(id)).is_err() {
             return;
         }
         inner.bytes += needed;
@@ -379,6 +390,19 @@ mod tests {
         // Deleting the map drops its variants and their bytes.
         assert!(store.remove(&map.id));
         assert_eq!(store.usage(), (0, 0));
+    }
+
+    #[test]
+    fn a_variant_never_evicts_its_own_map() {
+        let store = Arc::new(MapStore::new(PreparedMap::new(grid(1)).memory_bytes() + 16));
+        let (map, _) = store.insert(grid(1), None, None, false).unwrap();
+        let Some(Resolved::Pending(pending)) = store.resolve(&map.id, Variant { inflate: 1 })
+        else {
+            panic!("an uncached variant must be built");
+        };
+        pending.build(); // no room beside its map: returned, not cached
+        assert!(store.get(&map.id).is_some(), "the map stays");
+        assert_eq!(store.usage(), (1, map.memory_bytes()));
     }
 
     /// Issue 12's repro in small: variants of pinned maps used to be left out of the pinned
