@@ -316,7 +316,13 @@ async fn inflated_copies_of_pinned_maps_make_room_for_uploads() {
         pinned_bytes + upload_bytes,
         "the copy made room"
     );
-    // The copy is rebuilt on demand.
+    // The copy is rebuilt on demand, and with no room left beside the two maps it is not
+    // cached at the upload's expense.
     let again = api.plan(&inflated_plan).await;
     assert_eq!(again.status, first.status, "{}", again.text());
+    api.get(&format!("/maps/{upload_id}")).await.ok(200);
+    assert_eq!(
+        api.state.store.usage().1 as u64,
+        pinned_bytes + upload_bytes
+    );
 }

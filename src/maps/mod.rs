@@ -29,9 +29,10 @@ pub struct StoredMap {
     pub name: Option<String>,
     /// Whether the map is exempt from eviction.
     pub pinned: bool,
-    /// The grid with its jump table (maps up to
-    /// [`JumpTable::MAX_CELLS`](crate::search::JumpTable::MAX_CELLS) cells), shared with plans
-    /// in flight.
+    /// The grid with its jump table (for maps within
+    /// [`JumpTable::MAX_CELLS`](crate::search::JumpTable::MAX_CELLS) cells and
+    /// [`JumpTable::MAX_PADDED_CELLS`](crate::search::JumpTable::MAX_PADDED_CELLS) with their
+    /// border), shared with plans in flight.
     pub prepared: Arc<PreparedMap>,
 }
 
@@ -135,12 +136,12 @@ impl Inner {
         true
     }
 
-    /// The least recently used unpinned map or variant, other than the map `keep`.
-    fn least_recently_used(&self, keep: Option<&str>) -> Option<Victim> {
+    /// The least recently used variant, or unpinned map when `maps` allows.
+    fn least_recently_used(&self, maps: bool) -> Option<Victim> {
         let map = self
             .maps
             .iter()
-            .filter(|(id, s)| !s.map.pinned && Some(id.as_str()) != keep)
+            .filter(|(_, s)| maps && !s.map.pinned)
             .min_by_key(|(_, s)| s.last_used)
             .map(|(id, s)| (s.last_used, Victim::Map(id.clone())));
         let variant = self
@@ -154,24 +155,24 @@ impl Inner {
         }
     }
 
-    /// Evicts least recently used maps and variants until `needed` more bytes fit `budget`,
-    /// never the pinned maps nor the map `keep` (the one a new variant belongs to).
-    fn make_room(
-        &mut self,
-        budget: usize,
-        needed: usize,
-        keep: Option<&str>,
-    ) -> Result<(), StoreError> {
-        let kept = keep
-            .and_then(|id| self.maps.get(id))
-            .filter(|slot| !slot.map.pinned)
-            .map_or(0, |slot| slot.map.memory_bytes());
-        let available = budget.saturating_sub(self.pinned_bytes + kept);
+    /// Evicts least recently used variants — and unpinned maps too when `maps` is set —
+    /// until `needed` more bytes fit `budget`.
+    ///
+    /// A map makes room with `maps` set: variants are derived data, evicted first come first.
+    /// A variant makes room among the other variants only, so caching an inflated copy can
+    /// never push a client's upload (or its own map) out of the cache.
+    fn make_room(&mut self, budget: usize, needed: usize, maps: bool) -> Result<(), StoreError> {
+        let unevictable = if maps {
+            self.pinned_bytes
+        } else {
+            self.maps.values().map(|s| s.map.memory_bytes()).sum()
+        };
+        let available = budget.saturating_sub(unevictable);
         if needed > available {
             return Err(StoreError::CacheFull { needed, available });
         }
         while self.bytes + needed > budget {
-            match self.least_recently_used(keep) {
+            match self.least_recently_used(maps) {
                 Some(Victim::Map(id)) => {
                     self.remove(&id);
                     tracing::info!(map_id = %id, "evicted map from cache");
@@ -182,8 +183,8 @@ impl Inner {
                     }
                     tracing::info!(map_id = %id, inflate = variant.inflate, "evicted map variant from cache");
                 }
-                // Only pinned and kept maps are left, and they leave room for `needed` (checked
-                // above), so this is unreachable; refusing is still the safe answer.
+                // Only what may not be evicted is left, and it leaves room for `needed`
+                // (checked above), so this is unreachable; refusing is still the safe answer.
                 None => return Err(StoreError::CacheFull { needed, available }),
             }
         }
@@ -273,7 +274,7 @@ impl MapStore {
         if pinned {
             inner.pinned_bytes += needed;
         } else {
-            inner.make_room(self.budget, needed, None)?;
+            inner.make_room(self.budget, needed, true)?;
         }
         inner.bytes += needed;
         let last_used = inner.tick();
@@ -294,8 +295,8 @@ impl MapStore {
     }
 
     /// Caches a variant of map `id`, built by the caller outside the lock. It is kept only
-    /// while its map is stored and the budget has room once older entries are evicted;
-    /// otherwise it is simply not cached.
+    /// while its map is stored and the budget has room once older variants are evicted (never
+    /// a map); otherwise it is simply not cached.
     fn insert_variant(&self, id: &str, variant: Variant, map: Arc<PreparedMap>) {
         let mut inner = self.lock();
         let key = (id.to_string(), variant);
@@ -303,8 +304,7 @@ impl MapStore {
             return;
         }
         let needed = map.memory_bytes();
-        // Never at the cost of its own map: a variant is worth less than what it derives from.
-        if inner.make_room(self.budget, needed, Some(id)).is_err() {
+        if inner.make_room(self.budget, needed, false).is_err() {
             return;
         }
         inner.bytes += needed;
@@ -393,7 +393,7 @@ mod tests {
     }
 
     #[test]
-    fn a_variant_never_evicts_its_own_map() {
+    fn a_variant_never_evicts_a_map() {
         let store = Arc::new(MapStore::new(PreparedMap::new(grid(1)).memory_bytes() + 16));
         let (map, _) = store.insert(grid(1), None, None, false).unwrap();
         let Some(Resolved::Pending(pending)) = store.resolve(&map.id, Variant { inflate: 1 })
@@ -403,6 +403,20 @@ mod tests {
         pending.build(); // no room beside its map: returned, not cached
         assert!(store.get(&map.id).is_some(), "the map stays");
         assert_eq!(store.usage(), (1, map.memory_bytes()));
+        // Nor another map: with room for two maps and no more, the second map's variant is not
+        // cached at the first map's expense.
+        let two = Arc::new(MapStore::new(
+            2 * (PreparedMap::new(grid(1)).memory_bytes() + 16),
+        ));
+        let (a, _) = two.insert(grid(1), None, None, false).unwrap();
+        let (b, _) = two.insert(grid(2), None, None, false).unwrap();
+        two.get(&b.id);
+        let Some(Resolved::Pending(pending)) = two.resolve(&b.id, Variant { inflate: 1 }) else {
+            panic!("an uncached variant must be built");
+        };
+        pending.build();
+        assert!(two.get(&a.id).is_some() && two.get(&b.id).is_some());
+        assert_eq!(two.usage().0, 2);
     }
 
     /// Issue 12's repro in small: variants of pinned maps used to be left out of the pinned
