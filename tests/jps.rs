@@ -52,7 +52,7 @@ fn jps_matches_astar_on_random_grids() {
                             "seed {seed}: A* {cost}, JPS {}",
                             p.cost
                         );
-                        check_path(map.grid, &p.path, start, goal, Neighborhood::Eight)
+                        check_path(map.grid(), &p.path, start, goal, Neighborhood::Eight)
                             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
                         assert!(p.optimal);
                         compared += 1;
@@ -111,7 +111,7 @@ fn jps_matches_the_published_optimal_lengths() {
                     &Stop::never(),
                 )
                 .unwrap();
-                check_path(map.grid, &p.path, s.start, s.goal, Neighborhood::Eight).unwrap();
+                check_path(map.grid(), &p.path, s.start, s.goal, Neighborhood::Eight).unwrap();
             }
         }
     }

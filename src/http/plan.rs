@@ -190,7 +190,10 @@ pub async fn create_plan(
     }
     let plan = result?;
     if picture {
-        return Ok(picture_response(map.grid(), &query, &plan));
+        // A picture of a large map takes milliseconds to draw: off the async threads too.
+        return run_blocking(move || picture_response(map.grid(), &query, &plan))
+            .await
+            .map_err(ApiError::from);
     }
     json_response(&PlanResponse::new(&query, plan, received))
 }
@@ -270,12 +273,15 @@ async fn resolve_map(
         },
         (None, Some(map)) => {
             let limits = state.limits();
-            let (grid, _) = run_blocking(move || map.into_grid(&limits)).await??;
-            Ok(Arc::new(if variant.is_base() {
-                PreparedMap::plain(grid)
-            } else {
-                run_blocking(move || variant.build(&grid)).await?
-            }))
+            let prepared = run_blocking(move || {
+                let (grid, _) = map.into_grid(&limits)?;
+                Ok::<_, ApiError>(if variant.is_base() {
+                    PreparedMap::plain(grid)
+                } else {
+                    variant.build(&grid)
+                })
+            });
+            Ok(Arc::new(prepared.await??))
         }
         _ => Err(ApiError::InvalidRequest(
             "give exactly one of `map_id` or `map`".into(),

@@ -67,23 +67,24 @@ impl PreparedMap {
             + self.grid.memory_bytes()
             + self.jump_table.as_ref().map_or(0, JumpTable::memory_bytes)
     }
-
-    /// The grid, dropping the artefacts.
-    pub fn into_grid(self) -> Grid {
-        self.grid
-    }
 }
 
 /// What a planner reads of a map: the grid and the artefacts it has. Cheap to copy.
 ///
 /// [`plan`](super::plan) takes anything that converts into one, so a bare `&Grid` plans too
-/// (without the artefacts' speed-ups) and a `&PreparedMap` plans with them.
+/// (without the artefacts' speed-ups) and a `&PreparedMap` plans with them. The fields are
+/// private so that an artefact only ever travels with the grid it was built from.
 #[derive(Debug, Clone, Copy)]
 pub struct MapView<'a> {
+    pub(super) grid: &'a Grid,
+    pub(super) jump_table: Option<&'a JumpTable>,
+}
+
+impl<'a> MapView<'a> {
     /// The occupancy grid.
-    pub grid: &'a Grid,
-    /// The jump table, if there is one.
-    pub jump_table: Option<&'a JumpTable>,
+    pub fn grid(&self) -> &'a Grid {
+        self.grid
+    }
 }
 
 impl<'a> From<&'a Grid> for MapView<'a> {
