@@ -89,7 +89,8 @@ pub struct ServeConfig {
     /// Largest request body accepted, in bytes.
     #[arg(long, env = "GRIDPLAN_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
-    /// Memory budget of the map cache, in bytes; least recently used uploads are evicted first.
+    /// Memory budget of the map cache, in bytes; least recently used uploads and inflated copies
+    /// are evicted first, preloaded maps never.
     #[arg(long, env = "GRIDPLAN_CACHE_BYTES", default_value_t = DEFAULT_CACHE_BYTES)]
     pub cache_bytes: usize,
     /// The server's cap on one search, in milliseconds; a request's `timeout_ms` is capped by it.
