@@ -14,7 +14,9 @@ mod parse;
 
 pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::inflate;
-pub use parse::{parse_cells, parse_movingai, parse_rows, MapError, MapLimits};
+pub use parse::{
+    parse_cells, parse_movingai, parse_rows, shorten, shorten_to, MapError, MapLimits, QUOTED_CHARS,
+};
 
 use sha2::{Digest, Sha256};
 

@@ -5,6 +5,28 @@
 //! oversized upload costs nothing beyond reading its header.
 
 use super::Grid;
+use std::borrow::Cow;
+
+/// How many characters of a client's string an error message quotes back.
+pub const QUOTED_CHARS: usize = 100;
+
+/// `text` as an error message may quote it: unchanged up to [`QUOTED_CHARS`] characters, else
+/// its first ones followed by `…(N bytes)`.
+///
+/// Messages echo what the client sent (an unknown name, a header line, a map id) so that the
+/// mistake is visible; without a bound a 90 MB one-line map came back as a 90 MB error body.
+/// Every message that quotes client input goes through here.
+pub fn shorten(text: &str) -> Cow<'_, str> {
+    shorten_to(text, QUOTED_CHARS)
+}
+
+/// [`shorten`] with another bound, for messages that are partly ours and partly quoted input.
+pub fn shorten_to(text: &str, chars: usize) -> Cow<'_, str> {
+    match text.char_indices().nth(chars) {
+        None => Cow::Borrowed(text),
+        Some((end, _)) => Cow::Owned(format!("{}…({} bytes)", &text[..end], text.len())),
+    }
+}
 
 /// Why a map was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -165,7 +187,8 @@ pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> 
                 set_once(&mut kind, "type", v)?;
                 if v != MOVINGAI_TYPE {
                     return Err(MapError::header(format!(
-                        "map type {v:?} is not supported (expected `type {MOVINGAI_TYPE}`)"
+                        "map type {:?} is not supported (expected `type {MOVINGAI_TYPE}`)",
+                        shorten(v)
                     )));
                 }
             }
@@ -179,7 +202,8 @@ pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> 
             (None, _, _) => {}
             _ => {
                 return Err(MapError::header(format!(
-                    "unexpected header line {line:?} (expected `type`, `height`, `width`, `map`)"
+                    "unexpected header line {:?} (expected `type`, `height`, `width`, `map`)",
+                    shorten(line)
                 )))
             }
         }
@@ -231,7 +255,8 @@ fn parse_dimension(name: &str, value: &str) -> Result<u64, MapError> {
         // Too many digits for a u64 is still a size, and far over any limit.
         Err(_) if value.bytes().all(|b| b.is_ascii_digit()) => Ok(u64::MAX),
         Err(_) => Err(MapError::header(format!(
-            "`{name}` is not a whole number: {value:?}"
+            "`{name}` is not a whole number: {:?}",
+            shorten(value)
         ))),
     }
 }
@@ -383,6 +408,19 @@ mod tests {
         ] {
             assert_eq!(parse_movingai(text, &LIMITS).unwrap().free_cells(), 3);
         }
+    }
+
+    #[test]
+    fn quoted_input_is_shortened() {
+        assert_eq!(shorten("short"), "short");
+        let exact = "é".repeat(QUOTED_CHARS);
+        assert_eq!(shorten(&exact), exact);
+        let long = format!("{exact}tail");
+        assert_eq!(shorten(&long), format!("{exact}…({} bytes)", long.len()));
+        let line = ".".repeat(1 << 20);
+        let error = parse_movingai(&line, &LIMITS).unwrap_err().to_string();
+        assert!(error.len() < 300, "{} bytes", error.len());
+        assert!(error.contains("(1048576 bytes)"), "{error}");
     }
 
     #[test]

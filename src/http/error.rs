@@ -6,7 +6,7 @@
 
 use super::types::{FailedSearchStats, MapJsonError};
 use crate::exec::ExecError;
-use crate::grid::MapError;
+use crate::grid::{shorten, MapError};
 use crate::maps::StoreError;
 use crate::search::{OptionsError, PlanError, UnknownName};
 use axum::http::{header, HeaderValue, StatusCode};
@@ -43,17 +43,26 @@ pub enum ApiError {
     #[error("{0}")]
     InvalidRequest(String),
     /// 404 `map_not_found`.
-    #[error("no map with id {0}")]
+    #[error("no map with id {}", shorten(.0))]
     MapNotFound(String),
     /// 404 `not_found`: no such route.
-    #[error("no route for {0}")]
+    #[error("no route for {}", shorten(.0))]
     RouteNotFound(String),
+    /// 409 `map_pinned`: a map preloaded from `--maps-dir` cannot be deleted.
+    #[error("map {} is preloaded from the maps folder and cannot be deleted", shorten(.0))]
+    MapPinned(String),
     /// 405 `method_not_allowed`.
     #[error("method not allowed on this route")]
     MethodNotAllowed,
     /// 413 `payload_too_large`: the body exceeds `--max-body-bytes`.
     #[error("request body exceeds the limit of {0} bytes")]
     PayloadTooLarge(usize),
+    /// 414 `uri_too_long`: the request target exceeds our limit (the bytes given).
+    #[error("the request target is {0} bytes; the limit is {limit} bytes", limit = super::limits::MAX_URI_BYTES)]
+    UriTooLong(usize),
+    /// 431 `headers_too_large`: the headers together exceed our limit (the bytes given).
+    #[error("the request headers are {0} bytes; the limit is {limit} bytes", limit = super::limits::MAX_HEADER_BYTES)]
+    HeadersTooLarge(usize),
     /// 415 `unsupported_media_type`.
     #[error("{0}")]
     UnsupportedMediaType(String),
@@ -123,7 +132,12 @@ impl ApiError {
             ApiError::InvalidRequest(_) => (S::BAD_REQUEST, "invalid_request"),
             ApiError::MapNotFound(_) => (S::NOT_FOUND, "map_not_found"),
             ApiError::RouteNotFound(_) => (S::NOT_FOUND, "not_found"),
+            ApiError::MapPinned(_) => (S::CONFLICT, "map_pinned"),
             ApiError::MethodNotAllowed => (S::METHOD_NOT_ALLOWED, "method_not_allowed"),
+            ApiError::UriTooLong(_) => (S::URI_TOO_LONG, "uri_too_long"),
+            ApiError::HeadersTooLarge(_) => {
+                (S::REQUEST_HEADER_FIELDS_TOO_LARGE, "headers_too_large")
+            }
             ApiError::PayloadTooLarge(_) => (S::PAYLOAD_TOO_LARGE, "payload_too_large"),
             ApiError::UnsupportedMediaType(_) => {
                 (S::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")

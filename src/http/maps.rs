@@ -5,11 +5,12 @@ use super::error::{ApiError, ErrorBody};
 use super::types::MapJson;
 use super::AppState;
 use crate::exec::run_blocking;
-use crate::grid::parse_movingai;
-use crate::maps::{Inserted, StoredMap};
+use crate::grid::{parse_movingai, shorten};
+use crate::maps::{Inserted, Removal, StoredMap};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
-use axum::extract::{Path, State};
+use axum::extract::{FromRequestParts, Path, State};
+use axum::http::request::Parts;
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::routing::get;
 use axum::{Json, Router};
@@ -160,7 +161,8 @@ fn body_kind(headers: &HeaderMap, body: &[u8]) -> Result<BodyKind, ApiError> {
             })
         }
         other => Err(ApiError::UnsupportedMediaType(format!(
-            "content type {other:?} is not a map format; use text/plain (.map) or application/json"
+            "content type {:?} is not a map format; use text/plain (.map) or application/json",
+            shorten(other)
         ))),
     }
 }
@@ -178,35 +180,61 @@ pub async fn list_maps(State(state): State<AppState>) -> Json<MapList> {
     Json(MapList { maps })
 }
 
+/// The `{id}` of a `/maps/{id}` route, or 400 `invalid_request` in the standard JSON body when
+/// it does not decode (e.g. `%ff%fe`, not UTF-8): axum's own `Path` rejection answers
+/// text/plain.
+pub struct MapId(pub String);
+
+impl<S: Send + Sync> FromRequestParts<S> for MapId {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, ApiError> {
+        match Path::<String>::from_request_parts(parts, state).await {
+            Ok(Path(id)) => Ok(MapId(id)),
+            Err(rejection) => Err(ApiError::InvalidRequest(format!(
+                "the map id in the path is not valid: {}",
+                shorten(&rejection.body_text())
+            ))),
+        }
+    }
+}
+
 /// A map's metadata.
 #[utoipa::path(get, path = "/maps/{id}", tag = "maps",
     params(("id" = String, Path, description = "Map id")),
     responses(
         (status = 200, description = "The map", body = MapInfo),
+        (status = 400, description = "`invalid_request`: the id is not valid percent-encoded UTF-8", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
     ))]
 pub async fn get_map(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    MapId(id): MapId,
 ) -> Result<Json<MapInfo>, ApiError> {
     let map = state.store.get(&id).ok_or(ApiError::MapNotFound(id))?;
     Ok(Json(MapInfo::from(&*map)))
 }
 
-/// Remove a map. Plans already running on it finish normally.
+/// Remove an uploaded map. Plans already running on it finish normally. Maps preloaded from
+/// `--maps-dir` (`pinned`) cannot be deleted.
 #[utoipa::path(delete, path = "/maps/{id}", tag = "maps",
     params(("id" = String, Path, description = "Map id")),
     responses(
         (status = 204, description = "Removed"),
+        (status = 400, description = "`invalid_request`: the id is not valid percent-encoded UTF-8", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
+        (status = 409, description = "`map_pinned`: the map is preloaded from `--maps-dir` and stays", body = ErrorBody),
     ))]
 pub async fn delete_map(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    MapId(id): MapId,
 ) -> Result<StatusCode, ApiError> {
-    if state.store.remove(&id) {
-        Ok(StatusCode::NO_CONTENT)
-    } else {
-        Err(ApiError::MapNotFound(id))
+    match state.store.remove(&id) {
+        Removal::Removed => {
+            tracing::info!(map_id = %id, "map deleted");
+            Ok(StatusCode::NO_CONTENT)
+        }
+        Removal::NotFound => Err(ApiError::MapNotFound(id)),
+        Removal::Pinned => Err(ApiError::MapPinned(id)),
     }
 }

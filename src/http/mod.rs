@@ -6,6 +6,7 @@
 mod body;
 pub mod error;
 mod health;
+pub mod limits;
 pub mod maps;
 pub mod metrics;
 pub mod openapi;
@@ -104,10 +105,10 @@ pub type AppService = BoxCloneSyncService<Request, Response, Infallible>;
 /// Layers, outermost first: request id (set, then echoed back), the request span and access
 /// log, the body limit — all wrapped *around* the router, so each request passes them once —
 /// then, inside the router because it needs the matched route, one middleware that refuses
-/// requests during shutdown and counts every answer for the metrics. (Each `Router::layer`
-/// boxes every route again, and every request clones that box and boxes its future: taking
-/// five layers out of the router saved about 20 allocations and 7k instructions per request,
-/// so only the one that needs the route stays inside.)
+/// requests during shutdown or over the head [`limits`] and counts every answer for the
+/// metrics. (Each `Router::layer` boxes every route again, and every request clones that box
+/// and boxes its future: taking five layers out of the router saved about 20 allocations and 7k
+/// instructions per request, so only the one that needs the route stays inside.)
 pub fn router(state: AppState) -> AppService {
     let body_limit = state.config.max_body_bytes;
     let routes = Router::new()
@@ -149,14 +150,16 @@ pub fn router(state: AppState) -> AppService {
     BoxCloneSyncService::new(stack)
 }
 
-/// Refuses new requests once shutdown has begun, and counts every answer by matched route,
-/// method, status and error code.
+/// Refuses new requests once shutdown has begun and heads over our [`limits`], and counts every
+/// answer by matched route, method, status and error code.
 async fn gate_and_count(State(state): State<AppState>, request: Request, next: Next) -> Response {
     // Cheap clones: the matched path is an `Arc<str>`, a standard method a small enum.
     let route = request.extensions().get::<MatchedPath>().cloned();
     let method = request.method().clone();
     let response = if state.shutting_down.load(Ordering::Relaxed) {
         ApiError::ShuttingDown.into_response()
+    } else if let Err(refused) = limits::check_head(&request) {
+        refused.into_response()
     } else {
         next.run(request).await
     };

@@ -3,8 +3,10 @@
 //! `openapi/openapi.json` is the committed copy; `tests/openapi.rs` fails when it drifts.
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
-use super::{error, health, maps, metrics, plan, types};
-use utoipa::OpenApi;
+use super::{error, health, limits, maps, metrics, plan, types};
+use utoipa::openapi::path::Operation;
+use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
+use utoipa::{Modify, OpenApi};
 
 #[derive(OpenApi)]
 #[openapi(
@@ -25,6 +27,7 @@ use utoipa::OpenApi;
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
     )),
+    modifiers(&HeadLimits),
     tags(
         (name = "maps", description = "Upload and manage occupancy grid maps"),
         (name = "plan", description = "Path planning"),
@@ -32,6 +35,61 @@ use utoipa::OpenApi;
     )
 )]
 struct ApiDoc;
+
+/// Adds to every operation the 414 and 431 answers of the head [`limits`], which the middleware
+/// gives on every route.
+struct HeadLimits;
+
+impl Modify for HeadLimits {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        let answers = [
+            (
+                "414",
+                format!(
+                    "`uri_too_long`: the request target exceeds {} bytes. Past hyper's own limit \
+                     (65 534 bytes) the answer is hyper's bare 414, without a body",
+                    limits::MAX_URI_BYTES
+                ),
+            ),
+            (
+                "431",
+                format!(
+                    "`headers_too_large`: the headers exceed {} bytes. Past hyper's own limits \
+                     (100 headers, or a head over about 400 KiB) the answer is hyper's bare 431, \
+                     without a body",
+                    limits::MAX_HEADER_BYTES
+                ),
+            ),
+        ];
+        for item in openapi.paths.paths.values_mut() {
+            let operations: [&mut Option<Operation>; 8] = [
+                &mut item.get,
+                &mut item.put,
+                &mut item.post,
+                &mut item.delete,
+                &mut item.options,
+                &mut item.head,
+                &mut item.patch,
+                &mut item.trace,
+            ];
+            for operation in operations.into_iter().flatten() {
+                for (status, description) in &answers {
+                    let body = ContentBuilder::new()
+                        .schema(Some(Ref::from_schema_name("ErrorBody")))
+                        .build();
+                    let response = ResponseBuilder::new()
+                        .description(description.clone())
+                        .content("application/json", body)
+                        .build();
+                    operation
+                        .responses
+                        .responses
+                        .insert(status.to_string(), response.into());
+                }
+            }
+        }
+    }
+}
 
 /// The OpenAPI document.
 pub fn document() -> utoipa::openapi::OpenApi {

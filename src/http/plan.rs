@@ -7,7 +7,7 @@ use super::types::{micros, Point};
 use super::AppState;
 use crate::draw::plan_svg;
 use crate::exec::run_blocking;
-use crate::grid::Grid;
+use crate::grid::{shorten, Grid};
 use crate::maps::{Resolved, Variant};
 use crate::search::{Plan, PlanError, PreparedMap, Query};
 use axum::body::Bytes;
@@ -230,7 +230,8 @@ fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiEr
             Some(("format", "json")) => Some(false),
             _ => {
                 return Err(ApiError::InvalidRequest(format!(
-                    "unknown query parameter {pair:?}; only format=svg or format=json"
+                    "unknown query parameter {:?}; only format=svg or format=json",
+                    shorten(pair)
                 )))
             }
         };

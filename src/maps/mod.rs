@@ -65,6 +65,17 @@ pub enum Inserted {
     Existing,
 }
 
+/// What [`MapStore::remove`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Removal {
+    /// The map and its variants are gone.
+    Removed,
+    /// No map has that id.
+    NotFound,
+    /// The map is pinned (preloaded) and stays.
+    Pinned,
+}
+
 struct Slot {
     map: Arc<StoredMap>,
     last_used: u64,
@@ -288,10 +299,18 @@ impl MapStore {
         Ok((map, Inserted::Created))
     }
 
-    /// Removes a map and its variants; `false` if there was none. Plans holding it finish
-    /// normally.
-    pub fn remove(&self, id: &str) -> bool {
-        self.lock().remove(id)
+    /// Removes an uploaded map and its variants. Plans holding it finish normally. A pinned
+    /// (preloaded) map stays: it is part of the deployment, not the client's to take away.
+    pub fn remove(&self, id: &str) -> Removal {
+        let mut inner = self.lock();
+        match inner.maps.get(id) {
+            None => Removal::NotFound,
+            Some(slot) if slot.map.pinned => Removal::Pinned,
+            Some(_) => {
+                inner.remove(id);
+                Removal::Removed
+            }
+        }
     }
 
     /// Caches a variant of map `id`, built by the caller outside the lock. It is kept only
@@ -388,7 +407,8 @@ mod tests {
         assert!(Arc::ptr_eq(&cached, &built));
         assert!(store.resolve("nope", inflated).is_none());
         // Deleting the map drops its variants and their bytes.
-        assert!(store.remove(&map.id));
+        assert_eq!(store.remove(&map.id), Removal::Removed);
+        assert_eq!(store.remove(&map.id), Removal::NotFound);
         assert_eq!(store.usage(), (0, 0));
     }
 

@@ -33,6 +33,22 @@ impl Socket {
         parse_response(&raw)
     }
 
+    /// Writes `raw` (a whole request, as the client wants it on the wire) and reads the answer
+    /// until the server closes: for requests the typed helpers cannot spell, such as oversized
+    /// heads that hyper refuses before the application sees them.
+    pub async fn send_raw(&self, raw: &[u8]) -> Reply {
+        let exchange = async {
+            let stream = TcpStream::connect(self.0).await?;
+            write_all(&stream, raw).await?;
+            read_to_end(&stream).await
+        };
+        let raw = tokio::time::timeout(PATIENCE, exchange)
+            .await
+            .unwrap_or_else(|_| panic!("a raw request did not answer within {PATIENCE:?}"))
+            .unwrap_or_else(|e| panic!("a raw request: {e}"));
+        parse_response(&raw)
+    }
+
     pub async fn get(&self, path: &str) -> Reply {
         self.send("GET", path, None).await
     }

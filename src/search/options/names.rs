@@ -6,16 +6,18 @@
 //! exhaustive `match`, so a new variant without a name does not compile.
 
 use super::{AdaptiveFormula, CornerRule, Meeting, OpenListKind, Smoothing, TurnPenalty, Weight};
+use crate::grid::shorten;
 use crate::search::{Algorithm, Heuristic, Neighborhood, Preset};
 use std::str::FromStr;
 
 /// A name that is not one of an option's values.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown {option} {value:?}; known: {known}")]
+#[error("unknown {option} {:?}; known: {known}", shorten(value))]
 pub struct UnknownName {
     /// The option, e.g. `heuristic`.
     pub option: &'static str,
-    /// The name given.
+    /// The name given; the message quotes at most its first
+    /// [`QUOTED_CHARS`](crate::grid::QUOTED_CHARS) characters.
     pub value: String,
     /// What the option accepts, comma-separated.
     pub known: String,
@@ -277,6 +279,13 @@ mod tests {
             r#"unknown neighborhood "16-4"; known: 4, 8, 16, 16-8"#
         );
         assert!("eight".parse::<Neighborhood>().is_err());
+        // A long name is quoted shortened; the field keeps it whole.
+        let long = "b".repeat(1 << 20);
+        let error = long.parse::<Algorithm>().unwrap_err();
+        assert_eq!(error.value.len(), 1 << 20);
+        let message = error.to_string();
+        assert!(message.len() < 250, "{} bytes", message.len());
+        assert!(message.ends_with("(1048576 bytes)\"; known: astar, dijkstra, improved_astar, jps"));
     }
 
     #[test]
