@@ -15,9 +15,14 @@ RUN apt-get update \
 WORKDIR /app
 COPY --from=build /src/target/release/gridplan /usr/local/bin/gridplan
 COPY maps ./maps
+# Uploads are kept in /app/data (see "Durability" in the README): a volume, owned by the
+# non-root user so that it can write there. Mount a named volume or a host folder on it.
+RUN mkdir -p /app/data && chown gridplan /app/data
+VOLUME ["/app/data"]
 USER gridplan
 ENV GRIDPLAN_ADDR=0.0.0.0:8080 \
     GRIDPLAN_MAPS_DIR=/app/maps \
+    GRIDPLAN_DATA_DIR=/app/data \
     GRIDPLAN_LOG_FORMAT=json
 EXPOSE 8080
 HEALTHCHECK --interval=10s --timeout=2s --start-period=5s --retries=3 \

@@ -24,6 +24,8 @@ pub const DEFAULT_MAX_BODY_BYTES: usize = 96 * 1024 * 1024;
 pub const DEFAULT_CACHE_BYTES: usize = 1024 * 1024 * 1024;
 /// Default cap on one search: 10 s, enough for a corner-to-corner A* on an 8192 × 8192 map.
 pub const DEFAULT_PLAN_TIMEOUT_MS: u64 = 10_000;
+/// Default data folder: none, so uploads live in the cache only (see `ServeConfig::data_dir`).
+pub const DEFAULT_DATA_DIR: Option<&str> = None;
 /// Default number of plans that may wait for a worker before new ones are refused.
 pub const DEFAULT_PLAN_QUEUE: usize = 64;
 
@@ -99,6 +101,12 @@ pub struct ServeConfig {
     /// Log format.
     #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+    /// Folder that keeps uploaded maps across restarts: each upload is written there durably
+    /// before it is answered 201, and every map in it is reloaded at start-up. Without it
+    /// (the default, [`DEFAULT_DATA_DIR`]) the service is a pure cache and a restart forgets
+    /// every upload.
+    #[arg(long, env = "GRIDPLAN_DATA_DIR")]
+    pub data_dir: Option<PathBuf>,
 }
 
 impl ServeConfig {
@@ -123,6 +131,7 @@ impl Default for ServeConfig {
             cache_bytes: DEFAULT_CACHE_BYTES,
             plan_timeout_ms: DEFAULT_PLAN_TIMEOUT_MS,
             log_format: LogFormat::Text,
+            data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
         }
     }
 }

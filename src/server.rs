@@ -3,7 +3,7 @@
 use crate::config::{LogFormat, ServeConfig};
 use crate::exec::run_blocking;
 use crate::http::{router, AppState};
-use crate::maps::load_dir;
+use crate::maps::{load_dir, reload, DataDir, PreloadError};
 use std::future::Future;
 use tokio::net::TcpListener;
 
@@ -27,8 +27,10 @@ pub fn init_tracing(format: LogFormat) {
 
 /// Serves `state` on `listener` until `shutdown` completes.
 ///
-/// The maps of `--maps-dir` are loaded in the background after the socket is open; `/readyz`
-/// answers 503 until they are in. A bad map file stops the server with an error. When `shutdown`
+/// The maps of `--maps-dir` are loaded in the background after the socket is open, then (with
+/// `--data-dir`) the durable uploads of earlier runs; `/readyz` answers 503 until both are in. A
+/// bad map file in `--maps-dir`, or a data folder that cannot be created or listed, stops the
+/// server with an error; a bad file in the data folder is only skipped and logged. When `shutdown`
 /// completes, new requests get 503 `shutting_down`, and the call returns once the requests in
 /// flight (and their plans) have finished.
 pub async fn run(
@@ -36,6 +38,10 @@ pub async fn run(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
+    // Attached before the first request, so that no upload is answered 201 without being saved.
+    if let Some(dir) = &state.config.data_dir {
+        state.store.attach_data_dir(DataDir::new(dir.clone()));
+    }
     let (preload_failed_tx, preload_failed) = tokio::sync::oneshot::channel::<String>();
     let preload_state = state.clone();
     tokio::spawn(async move {
@@ -43,10 +49,29 @@ pub async fn run(
         let store = preload_state.store.clone();
         let limits = preload_state.limits();
         let folder = dir.clone();
-        let loaded = run_blocking(move || load_dir(&store, &folder, &limits)).await;
+        let loaded = run_blocking(move || {
+            let ids = load_dir(&store, &folder, &limits)?;
+            let durable = match store.data_dir() {
+                Some(data) => {
+                    Some(
+                        reload(&store, &data, &limits).map_err(|source| PreloadError::Io {
+                            path: data.path().to_path_buf(),
+                            source,
+                        })?,
+                    )
+                }
+                None => None,
+            };
+            Ok::<_, PreloadError>((ids, durable))
+        })
+        .await;
         match loaded {
-            Ok(Ok(ids)) => {
-                tracing::info!(count = ids.len(), dir = %dir.display(), "preloaded maps; ready");
+            Ok(Ok((ids, durable))) => {
+                tracing::info!(count = ids.len(), dir = %dir.display(), "preloaded maps");
+                if let Some(count) = durable {
+                    tracing::info!(count, "reloaded durable maps from the data directory");
+                }
+                tracing::info!("ready");
                 preload_state.set_ready();
             }
             Ok(Err(e)) => {

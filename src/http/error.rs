@@ -7,7 +7,7 @@
 use super::types::{FailedSearchStats, MapJsonError};
 use crate::exec::ExecError;
 use crate::grid::MapError;
-use crate::maps::StoreError;
+use crate::maps::{StorageError, StoreError};
 use crate::search::{OptionsError, PlanError, UnknownName};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -76,6 +76,12 @@ pub enum ApiError {
     /// 500 `internal`; the detail is logged, never sent.
     #[error("internal error")]
     Internal(String),
+
+    // Durable maps (`--data-dir`).
+    /// 507 `storage_failed`: writing or removing a map in the data folder failed; the detail
+    /// is logged where it happened, never sent.
+    #[error(transparent)]
+    Storage(#[from] StorageError),
 }
 
 impl From<UnknownName> for ApiError {
@@ -151,6 +157,9 @@ impl ApiError {
             ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),
             ApiError::ShuttingDown => (S::SERVICE_UNAVAILABLE, "shutting_down"),
             ApiError::Internal(_) => (S::INTERNAL_SERVER_ERROR, "internal"),
+
+            // Durable maps (`--data-dir`).
+            ApiError::Storage(_) => (S::INSUFFICIENT_STORAGE, "storage_failed"),
         }
     }
 

@@ -6,7 +6,7 @@ use super::types::MapJson;
 use super::AppState;
 use crate::exec::run_blocking;
 use crate::grid::parse_movingai;
-use crate::maps::{Inserted, StoredMap};
+use crate::maps::{persist_upload, remove_durably, Inserted, StoredMap};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, State};
@@ -99,7 +99,7 @@ pub struct MapList {
         (status = 413, description = "`map_too_large` (over `--max-map-cells`) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
         (status = 415, description = "`unsupported_media_type`", body = ErrorBody),
         (status = 422, description = "`invalid_map`, with the row and column that are wrong", body = ErrorBody),
-        (status = 507, description = "`cache_full`: the map does not fit the cache budget", body = ErrorBody),
+        (status = 507, description = "`cache_full`: the map does not fit the cache budget; `storage_failed`: it could not be written to `--data-dir` (nothing was stored)", body = ErrorBody),
     ))]
 pub async fn create_map(
     State(state): State<AppState>,
@@ -121,7 +121,9 @@ pub async fn create_map(
                 (parse_movingai(text, &limits)?, None)
             }
         };
-        Ok(store.insert(grid, None, name, false)?)
+        let (map, inserted) = store.insert(grid, None, name, false)?;
+        persist_upload(&store, &map, inserted)?;
+        Ok((map, inserted))
     })
     .await??;
     let status = match inserted {
@@ -204,7 +206,9 @@ pub async fn delete_map(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<StatusCode, ApiError> {
-    if state.store.remove(&id) {
+    // From the disk first: if that fails, the map stays served and the client may retry.
+    let on_disk = remove_durably(&state.store, &id).await?;
+    if state.store.remove(&id) || on_disk {
         Ok(StatusCode::NO_CONTENT)
     } else {
         Err(ApiError::MapNotFound(id))

@@ -5,20 +5,25 @@
 //! [`Variant`]s (inflated copies): derived data, counted in the same budget and evicted like
 //! uploads — even those of pinned maps, since they can always be rebuilt.
 //!
+//! With `--data-dir` the store also holds the [`DataDir`] that keeps uploads across restarts
+//! (`durable.rs`); the cache itself never touches the disk.
+//!
 //! The lock is a std `Mutex` held only for bookkeeping, never across a search or a build: a
 //! plan clones the `Arc` and lets go, so eviction or deletion cannot break a plan in flight, and
 //! reading the store never waits on one.
 
+mod durable;
 mod preload;
 mod variant;
 
+pub use durable::{persist_upload, reload, remove_durably, DataDir, Loaded, StorageError};
 pub use preload::{load_dir, PreloadError};
 pub use variant::{PendingVariant, Resolved, Variant};
 
 use crate::grid::Grid;
 use crate::search::PreparedMap;
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 /// A stored map: its prepared grid and what the API reports about it.
 #[derive(Debug)]
@@ -196,6 +201,8 @@ impl Inner {
 pub struct MapStore {
     budget: usize,
     inner: Mutex<Inner>,
+    /// The `--data-dir` folder that keeps uploads across restarts, once attached.
+    data_dir: OnceLock<Arc<DataDir>>,
 }
 
 impl MapStore {
@@ -204,7 +211,19 @@ impl MapStore {
         Self {
             budget,
             inner: Mutex::default(),
+            data_dir: OnceLock::new(),
         }
+    }
+
+    /// Makes uploads durable in `dir` from now on (see [`persist_upload`]). Only the first call
+    /// counts: the folder does not change while the server runs.
+    pub fn attach_data_dir(&self, dir: DataDir) {
+        let _ = self.data_dir.set(Arc::new(dir));
+    }
+
+    /// The data folder, when uploads are durable.
+    pub fn data_dir(&self) -> Option<Arc<DataDir>> {
+        self.data_dir.get().cloned()
     }
 
     fn lock(&self) -> MutexGuard<'_, Inner> {

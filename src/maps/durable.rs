@@ -1,0 +1,299 @@
+//! Durable maps: the `--data-dir` folder that keeps uploads across restarts.
+//!
+//! The folder holds one `<id>.map` per upload (Moving AI text, so any tool can read it) and,
+//! for a named upload, a sidecar `<id>.name` holding the name as UTF-8. The map file is the
+//! record; the sidecar is optional (a lost sidecar loses a label, never a map), which is why the
+//! `.map` files stay plain Moving AI rather than gaining a header the parser would not accept.
+//!
+//! Every write goes to a temporary file in the same folder, is flushed (`sync_all`), renamed
+//! into place and followed by an fsync of the folder, so a SIGKILL or a crash at any point leaves
+//! either the old file or the new one, never half of one. A delete removes the files and fsyncs
+//! the folder too. At start-up [`DataDir::load_all`] reads every map back, re-verifying each
+//! id against its content; anything it cannot trust is skipped with a logged error.
+//!
+//! The disk is the record and the cache the cache: a durable map evicted from the cache stays on
+//! disk and comes back at the next start-up (or at once when it is uploaded again); it is not
+//! reloaded on a cache miss. Only a delete removes it from the folder.
+
+use super::{Inserted, MapStore, StoreError, StoredMap};
+use crate::grid::{parse_movingai, Grid, MapLimits};
+use std::fs::{self, File};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The extension of a durable map file.
+const MAP_EXT: &str = "map";
+/// The extension of a map's name sidecar.
+const NAME_EXT: &str = "name";
+/// The extension of a write in progress.
+const TEMP_EXT: &str = "tmp";
+/// Longest id accepted as a file stem; content ids are 16 hex digits.
+const MAX_ID_LEN: usize = 64;
+
+/// Tells this process's temporary files apart.
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// A write to or a delete from the data folder failed. The detail is logged where it happened;
+/// the message sent to the client stays generic, as for every 5xx.
+#[derive(Debug, thiserror::Error)]
+#[error("the map could not be written to or removed from the data directory")]
+pub struct StorageError(#[source] pub io::Error);
+
+/// A map read back from the folder.
+#[derive(Debug)]
+pub struct Loaded {
+    /// The grid.
+    pub grid: Grid,
+    /// Its content id, checked against the file name.
+    pub id: String,
+    /// The name given at upload, if any.
+    pub name: Option<String>,
+}
+
+/// The `--data-dir` folder.
+#[derive(Debug, Clone)]
+pub struct DataDir {
+    dir: PathBuf,
+}
+
+impl DataDir {
+    /// The folder at `dir`; nothing is touched until the first save or load.
+    pub fn new(dir: PathBuf) -> Self {
+        Self { dir }
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    fn file(&self, id: &str, ext: &str) -> PathBuf {
+        self.dir.join(format!("{id}.{ext}"))
+    }
+
+    /// Whether map `id` is on disk.
+    pub fn contains(&self, id: &str) -> bool {
+        is_valid_id(id) && self.file(id, MAP_EXT).is_file()
+    }
+
+    /// Writes map `id` (and its name) atomically and durably. Blocking: call it off the async
+    /// threads.
+    pub fn save(&self, grid: &Grid, id: &str, name: Option<&str>) -> io::Result<()> {
+        if !is_valid_id(id) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{id:?} is not a map id that can name a file"),
+            ));
+        }
+        fs::create_dir_all(&self.dir)?;
+        // The map first: a crash before the sidecar loses the name, never the map.
+        self.write_atomic(&self.file(id, MAP_EXT), |f| {
+            f.write_all(grid.to_movingai().as_bytes())
+        })?;
+        match name {
+            Some(name) => {
+                self.write_atomic(&self.file(id, NAME_EXT), |f| f.write_all(name.as_bytes()))?
+            }
+            None => {
+                remove_if_present(&self.file(id, NAME_EXT))?;
+            }
+        }
+        sync_dir(&self.dir)
+    }
+
+    /// Removes map `id` from disk; `Ok(false)` if it was not there. Blocking.
+    pub fn remove(&self, id: &str) -> io::Result<bool> {
+        if !is_valid_id(id) {
+            return Ok(false);
+        }
+        let removed = remove_if_present(&self.file(id, MAP_EXT))?;
+        remove_if_present(&self.file(id, NAME_EXT))?;
+        if removed {
+            sync_dir(&self.dir)?;
+        }
+        Ok(removed)
+    }
+
+    /// Lets `fill` write a temporary file beside `path`, flushes it and renames it over `path`.
+    /// On failure the temporary file is removed and `path` is left as it was.
+    fn write_atomic(
+        &self,
+        path: &Path,
+        fill: impl FnOnce(&mut File) -> io::Result<()>,
+    ) -> io::Result<()> {
+        let file_name = path.file_name().unwrap_or_default().to_string_lossy();
+        let temp = self.dir.join(format!(
+            ".{file_name}.{}-{}.{TEMP_EXT}",
+            std::process::id(),
+            TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        let written = (|| {
+            let mut file = File::options().write(true).create_new(true).open(&temp)?;
+            fill(&mut file)?;
+            file.sync_all()?;
+            fs::rename(&temp, path)
+        })();
+        if written.is_err() {
+            let _ = fs::remove_file(&temp);
+        }
+        written
+    }
+
+    /// Reads every map of the folder (creating it if missing). Files that cannot be trusted —
+    /// unreadable, not a valid map, named after another id than their content's, of another
+    /// extension — are skipped with a logged error; leftover temporary files of earlier runs are
+    /// removed. `Err` only when the folder itself cannot be created or listed. Blocking.
+    pub fn load_all(&self, limits: &MapLimits) -> io::Result<Vec<Loaded>> {
+        fs::create_dir_all(&self.dir)?;
+        let mut paths: Vec<PathBuf> = fs::read_dir(&self.dir)?
+            .filter_map(|entry| entry.ok().map(|e| e.path()))
+            .collect();
+        paths.sort();
+        let own_temp = format!(".{}-", std::process::id());
+        let mut loaded = Vec::new();
+        for path in paths {
+            let shown = path.display();
+            let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+            if ext == TEMP_EXT {
+                // Uploads may already be saving while the folder loads: keep this run's files.
+                if !stem.contains(&own_temp) {
+                    match fs::remove_file(&path) {
+                        Ok(()) => {
+                            tracing::warn!(file = %shown, "removed a leftover temporary file")
+                        }
+                        Err(e) => {
+                            tracing::error!(file = %shown, error = %e, "cannot remove a leftover temporary file")
+                        }
+                    }
+                }
+                continue;
+            }
+            if ext == NAME_EXT {
+                if !self.file(stem, MAP_EXT).exists() {
+                    tracing::warn!(file = %shown, "skipped a name file without its map");
+                }
+                continue;
+            }
+            if ext != MAP_EXT || !path.is_file() {
+                tracing::error!(file = %shown, "skipped a file that is not a durable map");
+                continue;
+            }
+            match self.load_one(&path, stem, limits) {
+                Ok(map) => loaded.push(map),
+                Err(reason) => tracing::error!(file = %shown, %reason, "skipped a durable map"),
+            }
+        }
+        Ok(loaded)
+    }
+
+    fn load_one(&self, path: &Path, stem: &str, limits: &MapLimits) -> Result<Loaded, String> {
+        if !is_valid_id(stem) {
+            return Err("the file name is not a map id".into());
+        }
+        let text = fs::read_to_string(path).map_err(|e| e.to_string())?;
+        let grid = parse_movingai(&text, limits).map_err(|e| e.to_string())?;
+        let id = grid.content_id();
+        if id != stem {
+            return Err(format!("the content's id is {id}, not the file's name"));
+        }
+        let name = match fs::read(self.file(stem, NAME_EXT)) {
+            Ok(bytes) => match String::from_utf8(bytes) {
+                Ok(name) => Some(name),
+                Err(_) => {
+                    tracing::error!(map_id = %id, "the map's name file is not UTF-8; loaded unnamed");
+                    None
+                }
+            },
+            Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+            Err(e) => {
+                tracing::error!(map_id = %id, error = %e, "cannot read the map's name file; loaded unnamed");
+                None
+            }
+        };
+        Ok(Loaded { grid, id, name })
+    }
+}
+
+/// Whether `id` can safely name a file in the folder (no separators, no dots).
+fn is_valid_id(id: &str) -> bool {
+    !id.is_empty() && id.len() <= MAX_ID_LEN && id.bytes().all(|b| b.is_ascii_alphanumeric())
+}
+
+fn remove_if_present(path: &Path) -> io::Result<bool> {
+    match fs::remove_file(path) {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(false),
+        Err(e) => Err(e),
+    }
+}
+
+/// Makes a rename or a removal in `dir` durable.
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    File::open(dir)?.sync_all()
+}
+
+/// Makes an upload durable when the store has a data folder: saves it unless it is already on
+/// disk. When the save fails, a map this upload created is taken out of the cache again, so the
+/// client gets an error and never a 201 for a map a restart would lose. Blocking.
+pub fn persist_upload(
+    store: &MapStore,
+    map: &StoredMap,
+    inserted: Inserted,
+) -> Result<(), StorageError> {
+    let Some(dir) = store.data_dir() else {
+        return Ok(());
+    };
+    if dir.contains(&map.id) {
+        return Ok(());
+    }
+    dir.save(map.prepared.grid(), &map.id, map.name.as_deref())
+        .map_err(|e| {
+            tracing::error!(map_id = %map.id, dir = %dir.path().display(), error = %e, "cannot save the map durably");
+            if inserted == Inserted::Created {
+                store.remove(&map.id);
+            }
+            StorageError(e)
+        })
+}
+
+/// Removes map `id` from the data folder, off the async threads; `Ok(false)` when the store has
+/// no folder or the map was not on disk.
+pub async fn remove_durably(store: &MapStore, id: &str) -> Result<bool, StorageError> {
+    let Some(dir) = store.data_dir() else {
+        return Ok(false);
+    };
+    let owned = id.to_string();
+    let removed = crate::exec::run_blocking(move || dir.remove(&owned))
+        .await
+        .map_err(|e| StorageError(io::Error::other(e.to_string())))
+        .and_then(|r| r.map_err(StorageError));
+    if let Err(StorageError(e)) = &removed {
+        tracing::error!(map_id = %id, error = %e, "cannot remove the map from the data directory");
+    }
+    removed
+}
+
+/// Loads the folder's maps into `store` as ordinary uploads (evictable, unpinned). A map that
+/// does not fit the cache budget is logged and stays on disk. Returns how many were stored.
+/// Blocking: it builds each map's jump table.
+pub fn reload(store: &MapStore, dir: &DataDir, limits: &MapLimits) -> io::Result<usize> {
+    let mut count = 0;
+    for Loaded { grid, id, name } in dir.load_all(limits)? {
+        match store.insert(grid, Some(id.clone()), name, false) {
+            Ok(_) => {
+                tracing::info!(map_id = %id, "reloaded durable map");
+                count += 1;
+            }
+            Err(e @ StoreError::CacheFull { .. }) => {
+                tracing::error!(map_id = %id, error = %e, "durable map does not fit the cache; left on disk");
+            }
+        }
+    }
+    Ok(count)
+}
+
+#[cfg(test)]
+#[path = "durable_tests.rs"]
+mod tests;

@@ -1,0 +1,280 @@
+//! Durable maps (`--data-dir`): uploads survive a SIGKILL and a restart, deletes too, and a
+//! folder holding bad files still starts. Each test runs the built binary as a child process on
+//! a free loopback port.
+
+mod common;
+
+use common::*;
+use serde_json::json;
+use std::net::{SocketAddr, TcpListener};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// How long a server may take to become ready.
+const START_PATIENCE: Duration = Duration::from_secs(60);
+
+/// A test's folder (data folder, empty maps folder, logs), removed at the end.
+struct Workspace(PathBuf);
+
+impl Workspace {
+    fn new(tag: &str) -> Self {
+        let path =
+            std::env::temp_dir().join(format!("gridplan-durable-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(path.join("maps")).unwrap();
+        Self(path)
+    }
+
+    fn data(&self) -> PathBuf {
+        self.0.join("data")
+    }
+}
+
+impl Drop for Workspace {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A `gridplan serve` child on the workspace's data folder.
+struct Server {
+    child: Child,
+    socket: Socket,
+    log: PathBuf,
+}
+
+impl Server {
+    /// Starts the server (its log in `log_name`) and waits until `/readyz` answers 200.
+    async fn start(ws: &Workspace, log_name: &str) -> Self {
+        let addr: SocketAddr = TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("a free loopback port");
+        let log = ws.0.join(log_name);
+        let file = std::fs::File::create(&log).unwrap();
+        let child = Command::new(env!("CARGO_BIN_EXE_gridplan"))
+            .arg("serve")
+            .arg("--addr")
+            .arg(addr.to_string())
+            .arg("--maps-dir")
+            .arg(ws.0.join("maps"))
+            .arg("--data-dir")
+            .arg(ws.data())
+            .env_remove("GRIDPLAN_DATA_DIR")
+            .env("RUST_LOG", "info")
+            .stdin(Stdio::null())
+            .stdout(file.try_clone().unwrap())
+            .stderr(file)
+            .spawn()
+            .expect("start the server");
+        let mut server = Self {
+            child,
+            socket: Socket(addr),
+            log,
+        };
+        server.wait_ready().await;
+        server
+    }
+
+    async fn wait_ready(&mut self) {
+        let began = Instant::now();
+        loop {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                panic!("the server exited ({status}):\n{}", self.log_text());
+            }
+            if tokio::net::TcpStream::connect(self.socket.0).await.is_ok()
+                && self.socket.get("/readyz").await.status == 200
+            {
+                return;
+            }
+            assert!(
+                began.elapsed() < START_PATIENCE,
+                "not ready within {START_PATIENCE:?}:\n{}",
+                self.log_text()
+            );
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+
+    fn log_text(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// SIGKILL: no shutdown code runs.
+    fn kill(mut self) {
+        self.child.kill().expect("SIGKILL");
+        self.child.wait().unwrap();
+    }
+
+    /// SIGTERM, the graceful shutdown, waited for (bounded).
+    fn terminate(mut self) {
+        let pid = self.child.id().to_string();
+        let sent = Command::new("kill").args(["-TERM", &pid]).status();
+        assert!(sent.is_ok_and(|s| s.success()), "kill -TERM");
+        let began = Instant::now();
+        while self.child.try_wait().unwrap().is_none() {
+            assert!(
+                began.elapsed() < Duration::from_secs(20),
+                "no exit on SIGTERM"
+            );
+            std::thread::sleep(Duration::from_millis(25));
+        }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn plan_request(id: &str) -> serde_json::Value {
+    json!({"map_id": id, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 2}})
+}
+
+async fn upload(socket: &Socket, rows: &[String], name: Option<&str>) -> (u16, String) {
+    let reply = match name {
+        Some(name) => {
+            socket
+                .post_json("/maps", &json!({"rows": rows, "name": name}))
+                .await
+        }
+        None => socket.post_text("/maps", &map_text(rows, "\n")).await,
+    };
+    let status = reply.status.as_u16();
+    assert!(
+        status == 200 || status == 201,
+        "upload: {status} {}",
+        reply.text()
+    );
+    (status, reply.json()["id"].as_str().unwrap().to_string())
+}
+
+#[tokio::test]
+async fn an_upload_survives_sigkill_and_a_restart() {
+    let ws = Workspace::new("kill");
+    let server = Server::start(&ws, "first.log").await;
+    let (status, id) = upload(&server.socket, &demo(), Some("demo floor")).await;
+    assert_eq!(status, 201);
+    let before = server.socket.plan(&plan_request(&id)).await.ok(200);
+    server.kill();
+
+    let server = Server::start(&ws, "second.log").await;
+    let after = server.socket.plan(&plan_request(&id)).await.ok(200);
+    assert_eq!(after["path_cost"], before["path_cost"]);
+    let info = server.socket.get(&format!("/maps/{id}")).await.ok(200);
+    assert_eq!(info["name"], "demo floor", "the name survives too");
+    assert_eq!(
+        info["pinned"], false,
+        "a reloaded map is an ordinary upload"
+    );
+    // Uploading it again finds it already there.
+    assert_eq!(upload(&server.socket, &demo(), None).await.0, 200);
+    server.terminate();
+
+    // And a graceful stop keeps it as well.
+    let server = Server::start(&ws, "third.log").await;
+    server.socket.plan(&plan_request(&id)).await.ok(200);
+}
+
+#[tokio::test]
+async fn a_delete_survives_a_restart() {
+    let ws = Workspace::new("delete");
+    let server = Server::start(&ws, "first.log").await;
+    let (_, kept) = upload(&server.socket, &demo(), None).await;
+    let (_, gone) = upload(&server.socket, &open_rows(6), Some("temporary")).await;
+    let deleted = server
+        .socket
+        .send("DELETE", &format!("/maps/{gone}"), None)
+        .await;
+    assert_eq!(deleted.status, 204, "{}", deleted.text());
+    server.kill();
+
+    let server = Server::start(&ws, "second.log").await;
+    server
+        .socket
+        .get(&format!("/maps/{gone}"))
+        .await
+        .error(404, "map_not_found");
+    server
+        .socket
+        .plan(&plan_request(&gone))
+        .await
+        .error(404, "map_not_found");
+    server.socket.plan(&plan_request(&kept)).await.ok(200);
+    let files = file_names(&ws.data());
+    assert_eq!(files, vec![format!("{kept}.map")], "no name file is left");
+}
+
+#[tokio::test]
+async fn bad_files_in_the_folder_are_skipped_and_logged() {
+    let ws = Workspace::new("bad");
+    let server = Server::start(&ws, "first.log").await;
+    let (_, good) = upload(&server.socket, &demo(), None).await;
+    server.kill();
+
+    let data = ws.data();
+    let good_text = std::fs::read_to_string(data.join(format!("{good}.map"))).unwrap();
+    std::fs::write(
+        data.join("00000000deadbeef.map"),
+        "type octile\nheight 2\nwid",
+    )
+    .unwrap();
+    // A real map under a name that is not its content id.
+    std::fs::write(data.join("0123456789abcdef.map"), &good_text).unwrap();
+    let temp = data.join(format!(".{good}.map.1-7.tmp"));
+    std::fs::write(&temp, "type octile\nhei").unwrap();
+    std::fs::write(data.join("README.txt"), "not a map").unwrap();
+
+    let server = Server::start(&ws, "second.log").await;
+    server.socket.plan(&plan_request(&good)).await.ok(200);
+    for bad in ["00000000deadbeef", "0123456789abcdef"] {
+        server
+            .socket
+            .get(&format!("/maps/{bad}"))
+            .await
+            .error(404, "map_not_found");
+    }
+    let list = server.socket.get("/maps").await.ok(200);
+    assert_eq!(list["maps"].as_array().unwrap().len(), 1, "{list}");
+    assert!(!temp.exists(), "the leftover temp file is removed");
+    let log = server.log_text();
+    for file in ["00000000deadbeef.map", "0123456789abcdef.map", "README.txt"] {
+        assert!(
+            log.lines()
+                .any(|l| l.contains("ERROR") && l.contains(file) && l.contains("skipped")),
+            "no error logged for {file}:\n{log}"
+        );
+    }
+    assert!(log.contains("removed a leftover temporary file"), "{log}");
+}
+
+#[tokio::test]
+async fn a_failed_write_answers_storage_failed_never_201() {
+    let ws = Workspace::new("fail");
+    let server = Server::start(&ws, "first.log").await;
+    // The data folder is replaced by a file: every save must fail.
+    std::fs::remove_dir_all(ws.data()).unwrap();
+    std::fs::write(ws.data(), "in the way").unwrap();
+    let reply = server
+        .socket
+        .post_text("/maps", &map_text(&demo(), "\n"))
+        .await;
+    reply.error(507, "storage_failed");
+    let list = server.socket.get("/maps").await.ok(200);
+    assert!(
+        list["maps"].as_array().unwrap().is_empty(),
+        "nothing is served unsaved"
+    );
+    assert!(server.log_text().contains("cannot save the map durably"));
+}
+
+fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
