@@ -6,7 +6,7 @@ use super::types::MapJson;
 use super::AppState;
 use crate::exec::run_blocking;
 use crate::grid::{parse_movingai, shorten};
-use crate::maps::{Inserted, Removal, StoredMap};
+use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{FromRequestParts, Path, State};
@@ -100,7 +100,7 @@ pub struct MapList {
         (status = 413, description = "`map_too_large` (over `--max-map-cells`) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
         (status = 415, description = "`unsupported_media_type`", body = ErrorBody),
         (status = 422, description = "`invalid_map`, with the row and column that are wrong", body = ErrorBody),
-        (status = 507, description = "`cache_full`: the map does not fit the cache budget", body = ErrorBody),
+        (status = 507, description = "`cache_full`: the map does not fit the cache budget; `storage_failed`: it could not be written to `--data-dir` (nothing was stored)", body = ErrorBody),
     ))]
 pub async fn create_map(
     State(state): State<AppState>,
@@ -122,7 +122,9 @@ pub async fn create_map(
                 (parse_movingai(text, &limits)?, None)
             }
         };
-        Ok(store.insert(grid, None, name, false)?)
+        let (map, inserted) = store.insert(grid, None, name, false)?;
+        persist_upload(&store, &map, inserted)?;
+        Ok((map, inserted))
     })
     .await??;
     let status = match inserted {
@@ -224,17 +226,24 @@ pub async fn get_map(
         (status = 400, description = "`invalid_request`: the id is not valid percent-encoded UTF-8", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
         (status = 409, description = "`map_pinned`: the map is preloaded from `--maps-dir` and stays", body = ErrorBody),
+        (status = 507, description = "`storage_failed`: with `--data-dir`, the map's file could not be removed; the map stays served", body = ErrorBody),
     ))]
 pub async fn delete_map(
     State(state): State<AppState>,
     MapId(id): MapId,
 ) -> Result<StatusCode, ApiError> {
+    // Pinned maps stay, whatever the disk holds.
+    if state.store.get(&id).is_some_and(|map| map.pinned) {
+        return Err(ApiError::MapPinned(id));
+    }
+    // From the disk first: if that fails, the map stays served and the client may retry.
+    let on_disk = remove_durably(&state.store, &id).await?;
     match state.store.remove(&id) {
-        Removal::Removed => {
+        Removal::Pinned => Err(ApiError::MapPinned(id)),
+        Removal::NotFound if !on_disk => Err(ApiError::MapNotFound(id)),
+        Removal::Removed | Removal::NotFound => {
             tracing::info!(map_id = %id, "map deleted");
             Ok(StatusCode::NO_CONTENT)
         }
-        Removal::NotFound => Err(ApiError::MapNotFound(id)),
-        Removal::Pinned => Err(ApiError::MapPinned(id)),
     }
 }
