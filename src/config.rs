@@ -107,6 +107,29 @@ pub struct ServeConfig {
     /// every upload.
     #[arg(long, env = "GRIDPLAN_DATA_DIR")]
     pub data_dir: Option<PathBuf>,
+
+    // Access control.
+    /// File of API keys, one `NAME ROLE KEY` a line (roles `read`, `write`, `admin`; `#`
+    /// comments). With it every endpoint but `/healthz` and `/readyz` needs
+    /// `Authorization: Bearer KEY`; without it (the default) everything is open. A malformed
+    /// file stops the server at start-up.
+    #[arg(long, env = "GRIDPLAN_API_KEYS")]
+    pub api_keys: Option<PathBuf>,
+    /// With `--api-keys`, let `/metrics` answer without a key (by default it needs an admin
+    /// key), e.g. for a scraper inside the cluster.
+    #[arg(long, env = "GRIDPLAN_PUBLIC_METRICS")]
+    pub public_metrics: bool,
+    /// Requests a second each client may make: per key name with `--api-keys`, else per client
+    /// IP address; past it, 429 `rate_limited`. 0 (the default) turns rate limiting off.
+    #[arg(long, env = "GRIDPLAN_RATE_LIMIT", default_value_t = 0)]
+    pub rate_limit: u32,
+    /// Requests a client may make at once before `--rate-limit` paces it (default: the rate).
+    #[arg(long, env = "GRIDPLAN_RATE_BURST", default_value_t = 0)]
+    pub rate_burst: u32,
+    /// An origin browsers may call the API from, e.g. `https://fleet.example.com`; repeatable
+    /// (comma-separated in the environment). Without it (the default) no CORS headers are sent.
+    #[arg(long, env = "GRIDPLAN_CORS_ORIGIN", value_delimiter = ',')]
+    pub cors_origin: Vec<String>,
 }
 
 impl ServeConfig {
@@ -132,6 +155,13 @@ impl Default for ServeConfig {
             plan_timeout_ms: DEFAULT_PLAN_TIMEOUT_MS,
             log_format: LogFormat::Text,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
+
+            // Access control.
+            api_keys: None,
+            public_metrics: false,
+            rate_limit: 0,
+            rate_burst: 0,
+            cors_origin: Vec::new(),
         }
     }
 }

@@ -96,7 +96,10 @@ pub async fn run(
         tracing::info!("shutting down: refusing new requests, finishing those in flight");
         gate.begin_shutdown();
     };
-    let app = axum::ServiceExt::<axum::extract::Request>::into_make_service(router(state));
+    // With the peer address, so that rate limits without keys can be per client IP.
+    let app = axum::ServiceExt::<axum::extract::Request>::into_make_service_with_connect_info::<
+        std::net::SocketAddr,
+    >(router(state));
     axum::serve(listener, app)
         .with_graceful_shutdown(stop)
         .await?;
@@ -131,7 +134,9 @@ pub async fn shutdown_signal() {
 
 /// Binds `config.addr` and serves until SIGINT/SIGTERM.
 pub async fn serve(config: ServeConfig) -> std::io::Result<()> {
-    let listener = TcpListener::bind(config.addr).await?;
-    tracing::info!(addr = %listener.local_addr()?, workers = config.workers(), "gridplan listening");
-    run(listener, AppState::new(config), shutdown_signal()).await
+    // A bad keys file stops the server before it listens.
+    let state = AppState::try_new(config).map_err(std::io::Error::other)?;
+    let listener = TcpListener::bind(state.config.addr).await?;
+    tracing::info!(addr = %listener.local_addr()?, workers = state.config.workers(), "gridplan listening");
+    run(listener, state, shutdown_signal()).await
 }

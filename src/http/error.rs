@@ -91,6 +91,24 @@ pub enum ApiError {
     /// is logged where it happened, never sent.
     #[error(transparent)]
     Storage(#[from] StorageError),
+
+    // Access control (`--api-keys`, `--rate-limit`).
+    /// 401 `unauthorized`: no `Authorization: Bearer KEY` header, or an unknown key; the answer
+    /// carries `WWW-Authenticate: Bearer`.
+    #[error("this endpoint needs an API key: send `Authorization: Bearer KEY`")]
+    Unauthorized,
+    /// 403 `forbidden`: a valid key whose role is too low for the endpoint.
+    #[error("the key {name} may not do this; it needs the role {}", required.name())]
+    Forbidden {
+        /// The key's name (never the key).
+        name: String,
+        /// The role the endpoint needs.
+        required: super::auth::Role,
+    },
+    /// 429 `rate_limited`: the client's request budget is spent; retry after the seconds given
+    /// (also in `Retry-After`).
+    #[error("too many requests; retry in {0} s")]
+    RateLimited(u64),
 }
 
 impl From<UnknownName> for ApiError {
@@ -174,6 +192,11 @@ impl ApiError {
 
             // Durable maps (`--data-dir`).
             ApiError::Storage(_) => (S::INSUFFICIENT_STORAGE, "storage_failed"),
+
+            // Access control (`--api-keys`, `--rate-limit`).
+            ApiError::Unauthorized => (S::UNAUTHORIZED, "unauthorized"),
+            ApiError::Forbidden { .. } => (S::FORBIDDEN, "forbidden"),
+            ApiError::RateLimited(_) => (S::TOO_MANY_REQUESTS, "rate_limited"),
         }
     }
 
@@ -186,6 +209,10 @@ impl ApiError {
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let (status, code) = self.status_and_code();
+        let rate_limited_for = match &self {
+            ApiError::RateLimited(seconds) => Some(*seconds),
+            _ => None,
+        };
         if let ApiError::Internal(detail) = &self {
             tracing::error!(%detail, "internal error");
         }
@@ -213,6 +240,16 @@ impl IntoResponse for ApiError {
                 header::RETRY_AFTER,
                 HeaderValue::from_static(RETRY_AFTER_SECONDS),
             );
+        }
+        if status == StatusCode::UNAUTHORIZED {
+            response
+                .headers_mut()
+                .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+        }
+        if let Some(seconds) = rate_limited_for {
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from(seconds));
         }
         response
     }

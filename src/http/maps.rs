@@ -231,6 +231,7 @@ pub async fn get_map(
 pub async fn delete_map(
     State(state): State<AppState>,
     MapId(id): MapId,
+    key: Option<axum::Extension<super::KeyName>>,
 ) -> Result<StatusCode, ApiError> {
     // Pinned maps stay, whatever the disk holds.
     if state.store.get(&id).is_some_and(|map| map.pinned) {
@@ -242,7 +243,9 @@ pub async fn delete_map(
         Removal::Pinned => Err(ApiError::MapPinned(id)),
         Removal::NotFound if !on_disk => Err(ApiError::MapNotFound(id)),
         Removal::Removed | Removal::NotFound => {
-            tracing::info!(map_id = %id, "map deleted");
+            // Who deleted it: the key's name with `--api-keys`, else "anonymous".
+            let by = key.as_ref().map_or("anonymous", |k| k.0 .0.as_str());
+            tracing::info!(map_id = %id, key = %by, "map deleted");
             Ok(StatusCode::NO_CONTENT)
         }
     }

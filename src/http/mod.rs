@@ -3,6 +3,7 @@
 //! Handlers extract and validate, call the core through [`crate::exec`], and map the result to
 //! wire types; nothing below this module knows about HTTP.
 
+pub mod auth;
 mod body;
 pub mod error;
 mod health;
@@ -12,6 +13,7 @@ pub mod metrics;
 pub mod openapi;
 pub mod plan;
 pub mod plan_request;
+pub mod rate_limit;
 mod request_id;
 pub mod types;
 
@@ -19,20 +21,24 @@ use crate::config::ServeConfig;
 use crate::exec::PlanPool;
 use crate::grid::MapLimits;
 use crate::maps::MapStore;
-use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::extract::{ConnectInfo, DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{header, HeaderValue, Method};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
 use error::ApiError;
 use std::convert::Infallible;
+use std::net::SocketAddr;
 use std::ops::Deref;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use tower::util::BoxCloneSyncService;
 use tower::ServiceBuilder;
+use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::request_id::{PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
+use tracing::Instrument;
 
 /// Everything a handler needs.
 pub struct App {
@@ -48,6 +54,12 @@ pub struct App {
     pub ready: AtomicBool,
     /// Set when shutdown begins; new requests then get 503 `shutting_down`.
     pub shutting_down: AtomicBool,
+
+    // Access control.
+    /// The keys of `--api-keys`; `None` leaves every endpoint open.
+    pub keys: Option<auth::Keys>,
+    /// The per-client budgets of `--rate-limit`; `None` when it is off.
+    pub rate_limiter: Option<rate_limit::Limiter>,
 }
 
 /// Shared state: a cheap-to-clone handle on [`App`].
@@ -64,16 +76,33 @@ impl Deref for AppState {
 
 impl AppState {
     /// State for `config`, with an empty store and a started planning pool. Not ready yet.
+    ///
+    /// # Panics
+    /// When the `--api-keys` file cannot be read or parsed; the server uses [`Self::try_new`]
+    /// to stop with the error instead.
     pub fn new(config: ServeConfig) -> Self {
+        Self::try_new(config).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// As [`Self::new`], or why the `--api-keys` file was refused.
+    pub fn try_new(config: ServeConfig) -> Result<Self, auth::KeysError> {
+        let keys = config
+            .api_keys
+            .as_deref()
+            .map(auth::Keys::load)
+            .transpose()?;
+        let rate_limiter = rate_limit::Limiter::new(config.rate_limit, config.rate_burst);
         let pool = PlanPool::new(config.workers(), config.plan_queue);
-        Self(Arc::new(App {
+        Ok(Self(Arc::new(App {
+            keys,
+            rate_limiter,
             store: Arc::new(MapStore::new(config.cache_bytes)),
             pool,
             metrics: metrics::Metrics::default(),
             ready: AtomicBool::new(false),
             shutting_down: AtomicBool::new(false),
             config,
-        }))
+        })))
     }
 
     /// The map parsing limits from the configuration.
@@ -103,14 +132,18 @@ pub type AppService = BoxCloneSyncService<Request, Response, Infallible>;
 /// The application with its middleware.
 ///
 /// Layers, outermost first: request id (set, then echoed back), the request span and access
-/// log, the body limit — all wrapped *around* the router, so each request passes them once —
-/// then, inside the router because it needs the matched route, one middleware that refuses
-/// requests during shutdown or over the head [`limits`] and counts every answer for the
-/// metrics. (Each `Router::layer` boxes every route again, and every request clones that box
-/// and boxes its future: taking five layers out of the router saved about 20 allocations and 7k
-/// instructions per request, so only the one that needs the route stays inside.)
+/// log, the body limit, CORS (only with `--cors-origin`; it answers preflights itself, before
+/// any key is asked for, since browsers send none) — all wrapped *around* the router, so each
+/// request passes them once — then, inside the router because it needs the matched route, one
+/// middleware that refuses requests during shutdown or over the head [`limits`], then without a
+/// valid key for the route ([`auth`], 401/403), then over the client's [`rate_limit`] (429),
+/// and counts every answer for the metrics. (Each `Router::layer` boxes every route again, and
+/// every request clones that box and boxes its future: taking five layers out of the router saved
+/// about 20 allocations and 7k instructions per request, so only the one that needs the route stays
+/// inside.)
 pub fn router(state: AppState) -> AppService {
     let body_limit = state.config.max_body_bytes;
+    let cors = cors_layer(&state.config.cors_origin);
     let routes = Router::new()
         .merge(maps::router())
         .merge(plan::router())
@@ -146,12 +179,14 @@ pub fn router(state: AppState) -> AppService {
                 .on_failure(request_id::log_failure),
         )
         .layer(DefaultBodyLimit::max(body_limit))
+        .option_layer(cors)
         .service(routes);
     BoxCloneSyncService::new(stack)
 }
 
-/// Refuses new requests once shutdown has begun and heads over our [`limits`], and counts every
-/// answer by matched route, method, status and error code.
+/// Refuses new requests once shutdown has begun, heads over our [`limits`], and those that do
+/// not pass the access checks ([`admit`]), and counts every answer by matched route, method,
+/// status and error code.
 async fn gate_and_count(State(state): State<AppState>, request: Request, next: Next) -> Response {
     // Cheap clones: the matched path is an `Arc<str>`, a standard method a small enum.
     let route = request.extensions().get::<MatchedPath>().cloned();
@@ -161,11 +196,80 @@ async fn gate_and_count(State(state): State<AppState>, request: Request, next: N
     } else if let Err(refused) = limits::check_head(&request) {
         refused.into_response()
     } else {
-        next.run(request).await
+        match admit(&state, route.as_ref().map(|p| p.as_str()), request) {
+            Ok((request, Some(name))) => {
+                // The key's name (never the key) goes into every log line of the request.
+                let span = tracing::info_span!("key", key = %name);
+                next.run(request).instrument(span).await
+            }
+            Ok((request, None)) => next.run(request).await,
+            Err(refused) => refused.into_response(),
+        }
     };
     let route = route.as_ref().map_or("unmatched", |p| p.as_str());
     state.metrics.count(route, &method, &response);
     response
+}
+
+/// The access checks: a key of the role the route needs (with `--api-keys`), then the client's
+/// rate budget (with `--rate-limit`). Gives back the request, with the key's [`KeyName`] in its
+/// extensions, and the name.
+fn admit(
+    state: &AppState,
+    route: Option<&str>,
+    mut request: Request,
+) -> Result<(Request, Option<String>), ApiError> {
+    let need = auth::need(request.method(), route, state.config.public_metrics);
+    let name = match &state.keys {
+        Some(keys) => auth::check(keys, need, request.headers())?,
+        None => None,
+    };
+    if let Some(limiter) = &state.rate_limiter {
+        if need != auth::Need::Open {
+            let client = match &name {
+                Some(name) => format!("key:{name}"),
+                None => request
+                    .extensions()
+                    .get::<ConnectInfo<SocketAddr>>()
+                    .map_or_else(
+                        || rate_limit::UNKNOWN_CLIENT.to_string(),
+                        |ConnectInfo(peer)| format!("ip:{}", peer.ip()),
+                    ),
+            };
+            limiter.check(&client)?;
+        }
+    }
+    if let Some(name) = &name {
+        request.extensions_mut().insert(KeyName(name.clone()));
+    }
+    Ok((request, name))
+}
+
+/// The name of the API key a request was admitted with, for handlers that log it.
+#[derive(Debug, Clone)]
+pub struct KeyName(pub String);
+
+/// CORS for `origins`, or `None` (no CORS headers at all) when there are none.
+fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
+    if origins.is_empty() {
+        return None;
+    }
+    let origins: Vec<HeaderValue> = origins
+        .iter()
+        .filter_map(|o| match HeaderValue::from_str(o) {
+            Ok(value) => Some(value),
+            Err(_) => {
+                tracing::warn!(origin = %o, "ignoring a --cors-origin that is no header value");
+                None
+            }
+        })
+        .collect();
+    Some(
+        CorsLayer::new()
+            .allow_origin(AllowOrigin::list(origins))
+            .allow_methods([Method::GET, Method::POST, Method::DELETE])
+            .allow_headers([header::AUTHORIZATION, header::CONTENT_TYPE]),
+    )
 }
 
 async fn serve_openapi() -> Json<utoipa::openapi::OpenApi> {

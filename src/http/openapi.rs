@@ -27,7 +27,7 @@ use utoipa::{Modify, OpenApi};
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
     )),
-    modifiers(&HeadLimits),
+    modifiers(&HeadLimits, &AccessControl),
     tags(
         (name = "maps", description = "Upload and manage occupancy grid maps"),
         (name = "plan", description = "Path planning"),
@@ -79,6 +79,84 @@ impl Modify for HeadLimits {
                         .build();
                     let response = ResponseBuilder::new()
                         .description(description.clone())
+                        .content("application/json", body)
+                        .build();
+                    operation
+                        .responses
+                        .responses
+                        .insert(status.to_string(), response.into());
+                }
+            }
+        }
+    }
+}
+
+/// Adds the bearer security scheme of `--api-keys` and, on every operation but the probes, the
+/// optional bearer requirement and the 401, 403 and 429 answers of the access checks.
+struct AccessControl;
+
+impl Modify for AccessControl {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{
+            HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme,
+        };
+        let components = openapi.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "bearer",
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .description(Some(
+                        "An API key of `--api-keys`, as `Authorization: Bearer KEY`; needed only \
+                         when the server runs with keys",
+                    ))
+                    .build(),
+            ),
+        );
+        let answers = [
+            (
+                "401",
+                "`unauthorized`: with `--api-keys`, no `Authorization: Bearer KEY` header or an \
+                 unknown key; the answer carries `WWW-Authenticate: Bearer`",
+            ),
+            (
+                "403",
+                "`forbidden`: with `--api-keys`, the key's role is too low (roles: read plans and \
+                 reads, write also uploads and deletes, admin also reads `/metrics`)",
+            ),
+            (
+                "429",
+                "`rate_limited`: with `--rate-limit`, the client's budget is spent; `Retry-After` \
+                 gives the seconds to wait",
+            ),
+        ];
+        for (path, item) in openapi.paths.paths.iter_mut() {
+            if path == "/healthz" || path == "/readyz" {
+                continue;
+            }
+            let operations: [&mut Option<Operation>; 8] = [
+                &mut item.get,
+                &mut item.put,
+                &mut item.post,
+                &mut item.delete,
+                &mut item.options,
+                &mut item.head,
+                &mut item.patch,
+                &mut item.trace,
+            ];
+            for operation in operations.into_iter().flatten() {
+                // A key, or none when the server runs without `--api-keys` (the empty
+                // requirement); `/metrics` may be public by `--public-metrics`.
+                operation.security = Some(vec![
+                    SecurityRequirement::new("bearer", Vec::<String>::new()),
+                    SecurityRequirement::default(),
+                ]);
+                for (status, description) in answers {
+                    let body = ContentBuilder::new()
+                        .schema(Some(Ref::from_schema_name("ErrorBody")))
+                        .build();
+                    let response = ResponseBuilder::new()
+                        .description(description)
                         .content("application/json", body)
                         .build();
                     operation
