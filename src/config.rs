@@ -24,6 +24,13 @@ pub const DEFAULT_MAX_BODY_BYTES: usize = 96 * 1024 * 1024;
 pub const DEFAULT_CACHE_BYTES: usize = 1024 * 1024 * 1024;
 /// Default cap on one search: 10 s, enough for a corner-to-corner A* on an 8192 × 8192 map.
 pub const DEFAULT_PLAN_TIMEOUT_MS: u64 = 10_000;
+/// Default cap on the search memory a planning worker keeps between jobs: what a 4096 × 4096
+/// map needs ([`BYTES_PER_CELL`](crate::search::BYTES_PER_CELL) per cell, plus a fifth for
+/// the open list and the path), about 200 MB. A worker that held more after a job frees it.
+pub const DEFAULT_MAX_SCRATCH_BYTES: usize = 4096 * 4096 * crate::search::BYTES_PER_CELL * 6 / 5;
+/// Default cell limit of a map sent inline in `POST /plan`: 2048 × 2048. Inline maps are
+/// parsed for one request and thrown away, so they get a smaller limit than stored ones.
+pub const DEFAULT_MAX_INLINE_CELLS: u64 = 2048 * 2048;
 /// Default data folder: none, so uploads live in the cache only (see `ServeConfig::data_dir`).
 pub const DEFAULT_DATA_DIR: Option<&str> = None;
 /// Default number of plans that may wait for a worker before new ones are refused.
@@ -98,6 +105,14 @@ pub struct ServeConfig {
     /// The server's cap on one search, in milliseconds; a request's `timeout_ms` is capped by it.
     #[arg(long, env = "GRIDPLAN_PLAN_TIMEOUT_MS", default_value_t = DEFAULT_PLAN_TIMEOUT_MS)]
     pub plan_timeout_ms: u64,
+    /// Search memory a planning worker may keep between jobs, in bytes; a worker holding more
+    /// after a job frees it (the next large map allocates it again).
+    #[arg(long, env = "GRIDPLAN_MAX_SCRATCH_BYTES", default_value_t = DEFAULT_MAX_SCRATCH_BYTES)]
+    pub max_scratch_bytes: usize,
+    /// Largest inline map (`map` in `POST /plan`) accepted, in cells; also capped by
+    /// `--max-map-cells`.
+    #[arg(long, env = "GRIDPLAN_MAX_INLINE_CELLS", default_value_t = DEFAULT_MAX_INLINE_CELLS)]
+    pub max_inline_cells: u64,
     /// Log format.
     #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
@@ -130,6 +145,8 @@ impl Default for ServeConfig {
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             cache_bytes: DEFAULT_CACHE_BYTES,
             plan_timeout_ms: DEFAULT_PLAN_TIMEOUT_MS,
+            max_scratch_bytes: DEFAULT_MAX_SCRATCH_BYTES,
+            max_inline_cells: DEFAULT_MAX_INLINE_CELLS,
             log_format: LogFormat::Text,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
         }

@@ -121,6 +121,11 @@ impl Drop for CloseOnDrop {
 pub struct PlanPool {
     queue: Arc<CloseOnDrop>,
     in_flight: Arc<AtomicUsize>,
+    /// Search memory held by all the workers between jobs, for the metrics.
+    scratch_bytes: Arc<AtomicUsize>,
+    /// Most search memory one worker keeps after a job; shared so that
+    /// [`PlanPool::with_max_scratch_bytes`] can set it after the threads started.
+    max_scratch_bytes: Arc<AtomicUsize>,
     workers: usize,
 }
 
@@ -137,19 +142,40 @@ impl PlanPool {
             capacity: queue.max(1),
         });
         let in_flight = Arc::new(AtomicUsize::new(0));
+        let scratch_bytes = Arc::new(AtomicUsize::new(0));
+        let max_scratch_bytes = Arc::new(AtomicUsize::new(usize::MAX));
         for i in 0..workers.max(1) {
+            let memory = WorkerMemory {
+                in_flight: in_flight.clone(),
+                scratch_bytes: scratch_bytes.clone(),
+                max_scratch_bytes: max_scratch_bytes.clone(),
+            };
             let shared = shared.clone();
-            let in_flight = in_flight.clone();
             std::thread::Builder::new()
                 .name(format!("planner-{i}"))
-                .spawn(move || worker(&shared, &in_flight))
+                .spawn(move || worker(&shared, &memory))
                 .expect("spawning a planning thread");
         }
         Self {
             queue: Arc::new(CloseOnDrop(shared)),
             in_flight,
+            scratch_bytes,
+            max_scratch_bytes,
             workers: workers.max(1),
         }
+    }
+
+    /// Caps the search memory a worker keeps between jobs (default: no cap): after a job, a
+    /// worker holding more frees all of it, so a few plans on huge maps do not leave gigabytes
+    /// resident. Applies from each worker's next job.
+    pub fn with_max_scratch_bytes(self, bytes: usize) -> Self {
+        self.max_scratch_bytes.store(bytes, Ordering::Relaxed);
+        self
+    }
+
+    /// Search memory the workers hold between jobs, in bytes.
+    pub fn scratch_bytes(&self) -> usize {
+        self.scratch_bytes.load(Ordering::Relaxed)
     }
 
     /// Number of worker threads.
@@ -217,8 +243,29 @@ impl Drop for CancelOnDrop {
     }
 }
 
-fn worker(queue: &Queue, in_flight: &AtomicUsize) {
+/// The pool's counters a worker updates.
+struct WorkerMemory {
+    in_flight: Arc<AtomicUsize>,
+    scratch_bytes: Arc<AtomicUsize>,
+    max_scratch_bytes: Arc<AtomicUsize>,
+}
+
+impl WorkerMemory {
+    /// Frees `scratch` if it holds more than the cap, then records what it holds, replacing
+    /// `held` (the worker's last report) in the pool's total.
+    fn settle(&self, scratch: &mut Scratch, held: &mut usize) {
+        scratch.release_if_over(self.max_scratch_bytes.load(Ordering::Relaxed));
+        let now = scratch.held_bytes();
+        self.scratch_bytes.fetch_add(now, Ordering::Relaxed);
+        self.scratch_bytes.fetch_sub(*held, Ordering::Relaxed);
+        *held = now;
+    }
+}
+
+fn worker(queue: &Queue, memory: &WorkerMemory) {
+    let in_flight = &*memory.in_flight;
     let mut scratch = Scratch::default();
+    let mut held = 0;
     while let Some(job) = queue.pop() {
         let Job {
             map,
@@ -233,15 +280,18 @@ fn worker(queue: &Queue, in_flight: &AtomicUsize) {
             }))
         });
         in_flight.fetch_sub(1, Ordering::Relaxed);
+        if result.is_err() {
+            // The scratch may be half-written.
+            span.in_scope(|| tracing::error!(?query, "planning worker panicked"));
+            scratch = Scratch::default();
+        }
+        // Before replying, so that the memory a requester sees reported is what stays held.
+        memory.settle(&mut scratch, &mut held);
         match result {
             Ok(result) => {
                 let _ = reply.send(result); // the requester may have gone away
             }
-            Err(_) => {
-                // Dropping `reply` tells the requester; the scratch may be half-written.
-                span.in_scope(|| tracing::error!(?query, "planning worker panicked"));
-                scratch = Scratch::default();
-            }
+            Err(_) => drop(reply), // tells the requester
         }
     }
 }

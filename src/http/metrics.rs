@@ -95,8 +95,8 @@ impl Metrics {
         }
     }
 
-    /// The exposition text; `maps`, `bytes` and `in_flight` are read by the caller.
-    fn render(&self, maps: usize, bytes: usize, in_flight: usize) -> String {
+    /// The exposition text; `maps`, `bytes`, `in_flight` and `scratch` are read by the caller.
+    fn render(&self, maps: usize, bytes: usize, in_flight: usize, scratch: usize) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "# HELP gridplan_http_requests_total HTTP requests by route, method and status.\n# TYPE gridplan_http_requests_total counter");
         let counts = lock(&self.requests);
@@ -156,6 +156,7 @@ impl Metrics {
         let _ = writeln!(out, "# HELP gridplan_maps_cached Maps in the cache.\n# TYPE gridplan_maps_cached gauge\ngridplan_maps_cached {maps}");
         let _ = writeln!(out, "# HELP gridplan_map_cache_bytes Bytes used by cached maps.\n# TYPE gridplan_map_cache_bytes gauge\ngridplan_map_cache_bytes {bytes}");
         let _ = writeln!(out, "# HELP gridplan_plans_in_flight Plans running or queued.\n# TYPE gridplan_plans_in_flight gauge\ngridplan_plans_in_flight {in_flight}");
+        let _ = writeln!(out, "# HELP gridplan_worker_scratch_bytes Search memory the planning workers keep between jobs.\n# TYPE gridplan_worker_scratch_bytes gauge\ngridplan_worker_scratch_bytes {scratch}");
         out
     }
 }
@@ -165,6 +166,11 @@ impl Metrics {
     responses((status = 200, description = "Prometheus text exposition format", body = String, content_type = "text/plain")))]
 pub async fn metrics(State(state): State<AppState>) -> impl IntoResponse {
     let (maps, bytes) = state.store.usage();
-    let body = state.metrics.render(maps, bytes, state.pool.in_flight());
+    let body = state.metrics.render(
+        maps,
+        bytes,
+        state.pool.in_flight(),
+        state.pool.scratch_bytes(),
+    );
     ([(header::CONTENT_TYPE, "text/plain; version=0.0.4")], body)
 }

@@ -65,7 +65,8 @@ impl Deref for AppState {
 impl AppState {
     /// State for `config`, with an empty store and a started planning pool. Not ready yet.
     pub fn new(config: ServeConfig) -> Self {
-        let pool = PlanPool::new(config.workers(), config.plan_queue);
+        let pool = PlanPool::new(config.workers(), config.plan_queue)
+            .with_max_scratch_bytes(config.max_scratch_bytes);
         Self(Arc::new(App {
             store: Arc::new(MapStore::new(config.cache_bytes)),
             pool,

@@ -273,7 +273,9 @@ async fn resolve_map(
             Some(Resolved::Pending(pending)) => Ok(run_blocking(move || pending.build()).await?),
         },
         (None, Some(map)) => {
-            let limits = state.limits();
+            // Inline maps are parsed for one request and dropped: a smaller limit of their own.
+            let mut limits = state.limits();
+            limits.max_cells = limits.max_cells.min(state.config.max_inline_cells);
             let prepared = run_blocking(move || {
                 let (grid, _) = map.into_grid(&limits)?;
                 Ok::<_, ApiError>(if variant.is_base() {

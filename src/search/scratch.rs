@@ -63,6 +63,23 @@ impl Scratch {
             + self.path.capacity() * std::mem::size_of::<Cell>()
     }
 
+    /// Bytes held in all, the general planner's memory included: what a worker keeps between
+    /// jobs.
+    pub fn held_bytes(&self) -> usize {
+        self.memory_bytes() + self.general.memory_bytes()
+    }
+
+    /// Frees everything when more than `cap` bytes are held, so that one huge map does not
+    /// leave a worker holding its memory forever; the next query grows the arrays again.
+    /// Returns whether it did.
+    pub fn release_if_over(&mut self, cap: usize) -> bool {
+        if self.held_bytes() <= cap {
+            return false;
+        }
+        *self = Self::default();
+        true
+    }
+
     /// Whether the cell has been reached in this query.
     #[inline(always)]
     pub(crate) fn is_seen(&self, cell: usize) -> bool {
