@@ -31,6 +31,8 @@ pub const DEFAULT_MAX_SCRATCH_BYTES: usize = 4096 * 4096 * crate::search::BYTES_
 /// Default cell limit of a map sent inline in `POST /plan`: 2048 × 2048. Inline maps are
 /// parsed for one request and thrown away, so they get a smaller limit than stored ones.
 pub const DEFAULT_MAX_INLINE_CELLS: u64 = 2048 * 2048;
+/// Default longest wait of a plan for a free worker: 1 s, then 503 `overloaded`.
+pub const DEFAULT_QUEUE_TIMEOUT_MS: u64 = 1000;
 /// Default data folder: none, so uploads live in the cache only (see `ServeConfig::data_dir`).
 pub const DEFAULT_DATA_DIR: Option<&str> = None;
 /// Default number of plans that may wait for a worker before new ones are refused.
@@ -113,6 +115,11 @@ pub struct ServeConfig {
     /// `--max-map-cells`.
     #[arg(long, env = "GRIDPLAN_MAX_INLINE_CELLS", default_value_t = DEFAULT_MAX_INLINE_CELLS)]
     pub max_inline_cells: u64,
+    /// Longest a plan waits in the queue for a free worker, in milliseconds; one not started
+    /// by then gets 503 overloaded and never runs. The search's own deadline (`timeout_ms`,
+    /// `--plan-timeout-ms`) starts when a worker takes the plan.
+    #[arg(long, env = "GRIDPLAN_QUEUE_TIMEOUT_MS", default_value_t = DEFAULT_QUEUE_TIMEOUT_MS)]
+    pub queue_timeout_ms: u64,
     /// Log format.
     #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
@@ -147,6 +154,7 @@ impl Default for ServeConfig {
             plan_timeout_ms: DEFAULT_PLAN_TIMEOUT_MS,
             max_scratch_bytes: DEFAULT_MAX_SCRATCH_BYTES,
             max_inline_cells: DEFAULT_MAX_INLINE_CELLS,
+            queue_timeout_ms: DEFAULT_QUEUE_TIMEOUT_MS,
             log_format: LogFormat::Text,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
         }

@@ -21,25 +21,39 @@
 use crate::search::{plan, Plan, PlanError, PreparedMap, Query, Scratch, Stop};
 use std::collections::VecDeque;
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use tokio::sync::oneshot;
 use tracing::Span;
 
 struct Job {
     map: Arc<PreparedMap>,
     query: Query,
-    stop: Stop,
+    /// How long the search may run, counted from when a worker starts it.
+    budget: Duration,
+    /// Set when the requester went away.
+    cancel: Arc<AtomicBool>,
+    /// [`WAITING`], then [`STARTED`] (by the worker) or [`ABANDONED`] (by the requester, whose
+    /// queue wait ran out): whoever moves it first decides whether the job runs.
+    phase: Arc<AtomicU8>,
     span: Span,
     reply: oneshot::Sender<Result<Plan, PlanError>>,
 }
 
+/// [`Job::phase`]: in the queue.
+const WAITING: u8 = 0;
+/// [`Job::phase`]: a worker took it and runs it.
+const STARTED: u8 = 1;
+/// [`Job::phase`]: the requester stopped waiting; the worker skips it.
+const ABANDONED: u8 = 2;
+
 /// Why a plan did not run to an answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum ExecError {
-    /// Every worker is busy and the queue is full.
-    #[error("all planning workers are busy and the queue is full")]
+    /// Every worker is busy and the queue is full, or the job waited in the queue past the
+    /// queue timeout.
+    #[error("all planning workers are busy and the queue is full or too slow")]
     Overloaded,
     /// The search (or a [`run_blocking`] job) panicked; the worker recovered, the request
     /// cannot.
@@ -126,6 +140,8 @@ pub struct PlanPool {
     /// Most search memory one worker keeps after a job; shared so that
     /// [`PlanPool::with_max_scratch_bytes`] can set it after the threads started.
     max_scratch_bytes: Arc<AtomicUsize>,
+    /// Longest a job waits for a worker before [`ExecError::Overloaded`].
+    queue_timeout: Duration,
     workers: usize,
 }
 
@@ -161,8 +177,16 @@ impl PlanPool {
             in_flight,
             scratch_bytes,
             max_scratch_bytes,
+            queue_timeout: Duration::MAX,
             workers: workers.max(1),
         }
+    }
+
+    /// Bounds the time a job waits in the queue (default: unbounded): one not started by then
+    /// is answered [`ExecError::Overloaded`] and never runs.
+    pub fn with_queue_timeout(mut self, wait: Duration) -> Self {
+        self.queue_timeout = wait;
+        self
     }
 
     /// Caps the search memory a worker keeps between jobs (default: no cap): after a job, a
@@ -190,20 +214,26 @@ impl PlanPool {
 
     /// Runs a plan on a worker, inside the caller's tracing span.
     ///
-    /// The search stops at `deadline`; dropping the returned future before it completes (the
-    /// client went away) sets the cancel flag, so the worker frees up within a millisecond.
+    /// The search may run for `budget` from when a worker starts it, so time in the queue does
+    /// not eat into it; the queue wait itself is bounded by the queue timeout, past which the
+    /// job is answered [`ExecError::Overloaded`] and skipped by the worker. Dropping the
+    /// returned future before it completes (the client went away) sets the cancel flag, so the
+    /// worker skips the job or frees up within a millisecond.
     pub async fn run(
         &self,
         map: Arc<PreparedMap>,
         query: Query,
-        deadline: Instant,
+        budget: Duration,
     ) -> Result<Result<Plan, PlanError>, ExecError> {
         let cancel = Arc::new(AtomicBool::new(false));
-        let (reply, answer) = oneshot::channel();
+        let phase = Arc::new(AtomicU8::new(WAITING));
+        let (reply, mut answer) = oneshot::channel();
         let job = Job {
             map,
             query,
-            stop: Stop::new(Some(deadline), Some(cancel.clone())),
+            budget,
+            cancel: cancel.clone(),
+            phase: phase.clone(),
             span: Span::current(),
             reply,
         };
@@ -213,8 +243,17 @@ impl PlanPool {
             return Err(ExecError::Overloaded);
         }
         let _cancel_on_drop = CancelOnDrop(cancel);
-        // The worker replies to every job; only a panicking search drops the reply.
-        answer.await.map_err(|_| ExecError::WorkerFailed)
+        // The worker replies to every job it runs; only a panicking search drops the reply.
+        let waited = match tokio::time::timeout(self.queue_timeout, &mut answer).await {
+            Ok(answer) => return answer.map_err(|_| ExecError::WorkerFailed),
+            Err(_) => {
+                phase.compare_exchange(WAITING, ABANDONED, Ordering::AcqRel, Ordering::Acquire)
+            }
+        };
+        match waited {
+            Ok(_) => Err(ExecError::Overloaded), // never started, and now never will
+            Err(_) => answer.await.map_err(|_| ExecError::WorkerFailed), // started in time
+        }
     }
 }
 
@@ -270,10 +309,19 @@ fn worker(queue: &Queue, memory: &WorkerMemory) {
         let Job {
             map,
             query,
-            stop,
+            budget,
+            cancel,
+            phase,
             span,
             reply,
         } = job;
+        let started = phase.compare_exchange(WAITING, STARTED, Ordering::AcqRel, Ordering::Acquire);
+        if started.is_err() || cancel.load(Ordering::Relaxed) {
+            // The requester stopped waiting or went away: nobody wants the answer.
+            in_flight.fetch_sub(1, Ordering::Relaxed);
+            continue;
+        }
+        let stop = Stop::new(Instant::now().checked_add(budget), Some(cancel));
         let result = span.in_scope(|| {
             std::panic::catch_unwind(AssertUnwindSafe(|| {
                 plan(&*map, &query, &mut scratch, &stop)

@@ -1,6 +1,7 @@
 //! Limits on what one request may make the service hold or spend: the search memory a
 //! planning worker keeps between jobs (`--max-scratch-bytes`), the inline map cell limit
-//! (`--max-inline-cells`).
+//! (`--max-inline-cells`), the time a plan may wait for a worker (`--queue-timeout-ms`) apart
+//! from its own search time (`timeout_ms`).
 //!
 //! Run: `cargo test --test http_limits`.
 
@@ -77,4 +78,74 @@ async fn inline_maps_have_their_own_cell_limit() {
     api.plan(&json!({"map_id": id, "start": point((0, 0)), "goal": point((10, 9))}))
         .await
         .ok(200);
+}
+
+/// One worker holding a walled 3000² map; the plan across the wall searches for `timeout_ms`.
+async fn one_busy_worker(queue_timeout_ms: u64) -> (Api, Value) {
+    let api = Api::new(ServeConfig {
+        max_concurrent_plans: Some(1),
+        queue_timeout_ms,
+        ..ServeConfig::default()
+    });
+    let id = api.post_text("/maps", walled_3000_text()).await.ok(201)["id"].clone();
+    let across = json!({"map_id": id, "start": point((0, 0)), "goal": point((2999, 0)),
+        "algorithm": "astar"});
+    (api, across)
+}
+
+/// A walled 200² map's plan across the wall: no path after expanding its 100 × 200 left half.
+fn small_no_path(timeout_ms: u64) -> Value {
+    json!({"map": {"rows": walled_rows(200)}, "start": point((0, 0)), "goal": point((199, 0)),
+        "algorithm": "astar", "timeout_ms": timeout_ms})
+}
+
+#[tokio::test]
+async fn time_in_the_queue_does_not_count_against_timeout_ms() {
+    let (api, across) = one_busy_worker(600_000).await;
+    let long = tokio::spawn({
+        let api = api.clone();
+        async move { api.plan(&with(&across, "timeout_ms", json!(1000))).await }
+    });
+    while api.state.pool.in_flight() == 0 {
+        tokio::task::yield_now().await;
+    }
+    // Queued behind the 1 s search (one worker, first in first out), this plan waits longer
+    // than its own 200 ms and still searches to the end.
+    let body = api.plan(&small_no_path(200)).await.error(422, "no_path");
+    assert_eq!(body["stats"]["expanded_nodes"], 100 * 200, "{body}");
+    long.await.unwrap().error(422, "plan_timeout");
+}
+
+#[tokio::test]
+async fn a_plan_waiting_past_the_queue_timeout_is_shed_unrun() {
+    let (api, across) = one_busy_worker(50).await;
+    let long = tokio::spawn({
+        let api = api.clone();
+        async move { api.plan(&with(&across, "timeout_ms", json!(2000))).await }
+    });
+    while api.state.pool.in_flight() == 0 {
+        tokio::task::yield_now().await;
+    }
+    let reply = api.plan(&small_no_path(60_000)).await;
+    reply.error(503, "overloaded");
+    assert!(reply.header("retry-after").is_some(), "Retry-After");
+    long.await.unwrap().error(422, "plan_timeout");
+    // The shed plan never ran: only the long search was observed.
+    let metrics = api.get("/metrics").await.text();
+    let searches: Vec<&str> = metrics
+        .lines()
+        .filter(|l| l.starts_with("gridplan_plan_search_seconds_count"))
+        .collect();
+    assert_eq!(
+        searches,
+        ["gridplan_plan_search_seconds_count{algorithm=\"astar\"} 1"]
+    );
+    // The worker drops the abandoned job when it next looks at the queue.
+    for _ in 0..500 {
+        if api.state.pool.in_flight() == 0 {
+            return;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    panic!("the shed plan is still counted in flight");
 }

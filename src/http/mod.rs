@@ -66,7 +66,8 @@ impl AppState {
     /// State for `config`, with an empty store and a started planning pool. Not ready yet.
     pub fn new(config: ServeConfig) -> Self {
         let pool = PlanPool::new(config.workers(), config.plan_queue)
-            .with_max_scratch_bytes(config.max_scratch_bytes);
+            .with_max_scratch_bytes(config.max_scratch_bytes)
+            .with_queue_timeout(std::time::Duration::from_millis(config.queue_timeout_ms));
         Self(Arc::new(App {
             store: Arc::new(MapStore::new(config.cache_bytes)),
             pool,

@@ -176,10 +176,7 @@ pub async fn create_plan(
         Duration::from_millis(state.config.plan_timeout_ms),
     )?;
     let map = resolve_map(&state, &mut request).await?;
-    let result = state
-        .pool
-        .run(map.clone(), query.clone(), received + timeout)
-        .await?;
+    let result = state.pool.run(map.clone(), query.clone(), timeout).await?;
     let stats = match &result {
         Ok(plan) => Some(plan.stats),
         Err(PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s)) => Some(*s),
