@@ -1,6 +1,7 @@
 //! Work off the async runtime: the planning pool, a fixed set of worker threads that run
-//! searches, and [`run_blocking`] for the other CPU-heavy jobs (parsing uploads, building jump
-//! tables and inflated maps, the start-up preload).
+//! searches (and first build the inflated map a search needs, under its deadline), and
+//! [`run_blocking`] for the other CPU-heavy jobs (parsing uploads, building jump tables, the
+//! start-up preload).
 //!
 //! Each worker owns one [`Scratch`], so after warm-up a query allocates no per-cell memory, and
 //! memory is bounded by the number of workers rather than by how many blocking threads tokio
@@ -18,7 +19,9 @@
 //! spinning before sleeping (as channels do) was tried and did not pay on two cores, where the
 //! spin takes the CPU the async threads need.
 
-use crate::search::{plan, Plan, PlanError, PreparedMap, Query, Scratch, Stop};
+use crate::search::{
+    plan, Plan, PlanError, PreparedMap, Query, Scratch, SearchStats, Stop, StopReason,
+};
 use std::collections::VecDeque;
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
@@ -27,8 +30,24 @@ use std::time::{Duration, Instant};
 use tokio::sync::oneshot;
 use tracing::Span;
 
+/// The map a plan runs on: ready, or still to be built by the worker, inside the plan's
+/// deadline (an inflated variant takes seconds on a large map).
+pub enum MapSource {
+    /// Ready to plan on.
+    Ready(Arc<PreparedMap>),
+    /// Builds the map, polling its argument (true: stop now) every so often and giving up
+    /// with `None` when told to.
+    Build(BuildMap),
+}
+
+/// A map build for [`MapSource::Build`]: given "should I stop now?", the map or `None`.
+pub type BuildMap = Box<dyn FnOnce(&mut dyn FnMut() -> bool) -> Option<Arc<PreparedMap>> + Send>;
+
+/// What a worker answers: the map it planned on (when it got that far) and the plan.
+pub type Planned = (Option<Arc<PreparedMap>>, Result<Plan, PlanError>);
+
 struct Job {
-    map: Arc<PreparedMap>,
+    map: MapSource,
     query: Query,
     /// How long the search may run, counted from when a worker starts it.
     budget: Duration,
@@ -38,7 +57,7 @@ struct Job {
     /// queue wait ran out): whoever moves it first decides whether the job runs.
     phase: Arc<AtomicU8>,
     span: Span,
-    reply: oneshot::Sender<Result<Plan, PlanError>>,
+    reply: oneshot::Sender<Planned>,
 }
 
 /// [`Job::phase`]: in the queue.
@@ -212,7 +231,9 @@ impl PlanPool {
         self.in_flight.load(Ordering::Relaxed)
     }
 
-    /// Runs a plan on a worker, inside the caller's tracing span.
+    /// Runs a plan on a worker, inside the caller's tracing span; the worker first builds the
+    /// map when `map` says so, within the same budget (a build stopped by it answers
+    /// [`PlanError::Timeout`], or [`PlanError::Cancelled`], with empty stats).
     ///
     /// The search may run for `budget` from when a worker starts it, so time in the queue does
     /// not eat into it; the queue wait itself is bounded by the queue timeout, past which the
@@ -221,10 +242,10 @@ impl PlanPool {
     /// worker skips the job or frees up within a millisecond.
     pub async fn run(
         &self,
-        map: Arc<PreparedMap>,
+        map: MapSource,
         query: Query,
         budget: Duration,
-    ) -> Result<Result<Plan, PlanError>, ExecError> {
+    ) -> Result<Planned, ExecError> {
         let cancel = Arc::new(AtomicBool::new(false));
         let phase = Arc::new(AtomicU8::new(WAITING));
         let (reply, mut answer) = oneshot::channel();
@@ -260,7 +281,7 @@ impl PlanPool {
 /// Runs blocking work on tokio's blocking threads, inside the caller's tracing span.
 ///
 /// For CPU-heavy jobs other than searches — parsing an upload or an inline map, building a
-/// jump table or an inflated map, the start-up preload — which would stall an async worker
+/// jump table, the start-up preload — which would stall an async worker
 /// thread for as long as they run. A panic in `work` comes back as
 /// [`ExecError::WorkerFailed`].
 pub async fn run_blocking<T: Send + 'static>(
@@ -301,6 +322,14 @@ impl WorkerMemory {
     }
 }
 
+/// The error for a map build that `stop` ended.
+fn stopped(stop: &Stop) -> PlanError {
+    match stop.check() {
+        Some(StopReason::Cancelled) => PlanError::Cancelled(SearchStats::default()),
+        _ => PlanError::Timeout(SearchStats::default()),
+    }
+}
+
 fn worker(queue: &Queue, memory: &WorkerMemory) {
     let in_flight = &*memory.in_flight;
     let mut scratch = Scratch::default();
@@ -324,7 +353,15 @@ fn worker(queue: &Queue, memory: &WorkerMemory) {
         let stop = Stop::new(Instant::now().checked_add(budget), Some(cancel));
         let result = span.in_scope(|| {
             std::panic::catch_unwind(AssertUnwindSafe(|| {
-                plan(&*map, &query, &mut scratch, &stop)
+                let map = match map {
+                    MapSource::Ready(map) => map,
+                    MapSource::Build(build) => match build(&mut || stop.check().is_some()) {
+                        Some(map) => map,
+                        None => return (None, Err(stopped(&stop))),
+                    },
+                };
+                let planned = plan(&*map, &query, &mut scratch, &stop);
+                (Some(map), planned)
             }))
         });
         in_flight.fetch_sub(1, Ordering::Relaxed);

@@ -1,7 +1,7 @@
 //! Limits on what one request may make the service hold or spend: the search memory a
 //! planning worker keeps between jobs (`--max-scratch-bytes`), the inline map cell limit
 //! (`--max-inline-cells`), the time a plan may wait for a worker (`--queue-timeout-ms`) apart
-//! from its own search time (`timeout_ms`).
+//! from its own search time (`timeout_ms`), and inflation held to that search time.
 //!
 //! Run: `cargo test --test http_limits`.
 
@@ -148,4 +148,48 @@ async fn a_plan_waiting_past_the_queue_timeout_is_shed_unrun() {
         tokio::time::sleep(std::time::Duration::from_millis(10)).await;
     }
     panic!("the shed plan is still counted in flight");
+}
+
+#[tokio::test]
+async fn inflation_counts_against_the_deadline_and_a_stopped_one_is_not_cached() {
+    let api = Api::default_config();
+    let id = api.post_text("/maps", walled_3000_text()).await.ok(201)["id"].clone();
+    let before = api.state.store.usage();
+    // Radius 64 on 3000² cells is billions of steps: far past 10 ms however fast the machine.
+    let big = json!({"map_id": id, "start": point((0, 0)), "goal": point((100, 0)),
+        "inflate": 64, "timeout_ms": 10});
+    let body = api.plan(&big).await.error(422, "plan_timeout");
+    assert_eq!(
+        body["stats"]["expanded_nodes"], 0,
+        "stopped before searching: {body}"
+    );
+    assert_eq!(
+        api.state.store.usage(),
+        before,
+        "a stopped inflation is not cached"
+    );
+
+    // Inline maps are inflated on the worker under the same deadline.
+    let inline = json!({"map": {"rows": walled_rows(1500)}, "start": point((0, 0)),
+        "goal": point((100, 0)), "inflate": 64, "timeout_ms": 1});
+    api.plan(&inline).await.error(422, "plan_timeout");
+}
+
+#[tokio::test]
+async fn a_finished_inflation_is_planned_on_and_cached() {
+    let api = Api::default_config();
+    let id = api.upload(&walled_rows(40)).await;
+    let before = api.state.store.usage();
+    // Radius 2 closes the two columns either side of the wall at x = 20: x = 18 is blocked.
+    let plan = json!({"map_id": id, "start": point((0, 0)), "goal": point((18, 0)),
+        "inflate": 2});
+    api.plan(&plan).await.error(422, "goal_blocked");
+    let ok = with(&plan, "goal", point((10, 39)));
+    api.plan(&ok).await.ok(200);
+    let after = api.state.store.usage();
+    assert_eq!(after.0, before.0, "variants are not listed as maps");
+    assert!(
+        after.1 > before.1,
+        "the inflated copy is cached: {before:?} -> {after:?}"
+    );
 }

@@ -27,9 +27,26 @@ use super::{Cell, Grid};
 /// (stamping a disc from every boundary obstacle would cost O(boundary·r²)). Meant for robot
 /// radii of a few cells; at r = 3 a 4096 × 4096 map takes well under a second.
 pub fn inflate(grid: &Grid, radius: u32) -> Grid {
+    match inflate_until(grid, radius, || false) {
+        Some(out) => out,
+        None => unreachable!("an inflation that is never told to stop finishes"),
+    }
+}
+
+/// Rows between two polls of `should_stop` in [`inflate_until`]: a few milliseconds of work on
+/// an 8192-wide map at a large radius, a few microseconds on a small one.
+const ROWS_PER_POLL: usize = 8;
+
+/// [`inflate`] that gives up, answering `None`, once `should_stop` returns true; it is asked
+/// every few rows, so that a large inflation can be held to a request's deadline or cancelled.
+pub fn inflate_until(
+    grid: &Grid,
+    radius: u32,
+    mut should_stop: impl FnMut() -> bool,
+) -> Option<Grid> {
     let (w, h) = (grid.width() as usize, grid.height() as usize);
     if radius == 0 || grid.blocked_cells() == 0 || grid.free_cells() == 0 {
-        return grid.clone();
+        return Some(grid.clone());
     }
     let reach = (radius as usize).min(h - 1);
     let r2 = radius as u64 * radius as u64;
@@ -44,6 +61,9 @@ pub fn inflate(grid: &Grid, radius: u32) -> Grid {
     let mut out = grid.clone();
     let mut computed = 0;
     for y in 0..h {
+        if y % ROWS_PER_POLL == 0 && should_stop() {
+            return None;
+        }
         let (lo, hi) = (y.saturating_sub(reach), (y + reach).min(h - 1));
         // Rows are needed in increasing order and at most 2r′ + 1 at a time, so row k can
         // live in slot k mod (2r′ + 1) without clobbering one still in use.
@@ -65,7 +85,7 @@ pub fn inflate(grid: &Grid, radius: u32) -> Grid {
             out.set_free(x as u32, y as u32, false);
         }
     }
-    out
+    Some(out)
 }
 
 /// Fills `out[x]` with the distance from `(x, y)` to the nearest blocked cell of row `y`
@@ -93,6 +113,19 @@ fn horizontal_distances(grid: &Grid, y: usize, out: &mut [u32]) {
 mod tests {
     use super::super::generate::SplitMix64;
     use super::*;
+
+    #[test]
+    fn inflation_stops_when_told_and_finishes_otherwise() {
+        let grid = Grid::from_fn(30, 40, |x, y| (x, y) != (5, 20));
+        assert_eq!(inflate_until(&grid, 1, || true), None);
+        let mut polls = 0;
+        let out = inflate_until(&grid, 1, || {
+            polls += 1;
+            false
+        });
+        assert_eq!(out, Some(inflate(&grid, 1)));
+        assert_eq!(polls, 40 / ROWS_PER_POLL);
+    }
 
     /// The definition, cell against cell.
     fn brute_force(grid: &Grid, radius: u32) -> Grid {

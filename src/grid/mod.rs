@@ -13,7 +13,7 @@ mod inflate;
 mod parse;
 
 pub use generate::{random_map, warehouse_map, SampleMap};
-pub use inflate::inflate;
+pub use inflate::{inflate, inflate_until};
 pub use parse::{
     parse_cells, parse_movingai, parse_rows, shorten, shorten_to, MapError, MapLimits, QUOTED_CHARS,
 };

@@ -6,7 +6,7 @@ pub use super::plan_request::CreatePlanRequest;
 use super::types::{micros, Point};
 use super::AppState;
 use crate::draw::plan_svg;
-use crate::exec::run_blocking;
+use crate::exec::{run_blocking, MapSource};
 use crate::grid::{shorten, Grid};
 use crate::maps::{Resolved, Variant};
 use crate::search::{Plan, PlanError, PreparedMap, Query};
@@ -176,7 +176,7 @@ pub async fn create_plan(
         Duration::from_millis(state.config.plan_timeout_ms),
     )?;
     let map = resolve_map(&state, &mut request).await?;
-    let result = state.pool.run(map.clone(), query.clone(), timeout).await?;
+    let (map, result) = state.pool.run(map, query.clone(), timeout).await?;
     let stats = match &result {
         Ok(plan) => Some(plan.stats),
         Err(PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s)) => Some(*s),
@@ -188,6 +188,8 @@ pub async fn create_plan(
     let plan = result?;
     if picture {
         // A picture of a large map takes milliseconds to draw: off the async threads too.
+        // A plan came back, so the worker had the map.
+        let map = map.ok_or_else(|| ApiError::Internal("a plan without its map".into()))?;
         return run_blocking(move || picture_response(map.grid(), &query, &plan))
             .await
             .map_err(ApiError::from);
@@ -250,12 +252,13 @@ fn picture_response(grid: &Grid, query: &Query, plan: &Plan) -> Response {
 
 /// The map the request names — a stored map or its inline one — in the variant it asks for.
 ///
-/// A stored map's variants are cached by the store; an inline map is parsed (and inflated) on
-/// the blocking threads, since either can take hundreds of milliseconds on a large map.
+/// A stored map's variants are cached by the store; one not cached yet is built by the planning
+/// worker, within the plan's deadline (an inflation takes seconds on a large map). An inline map
+/// is parsed on the blocking threads and inflated by the worker likewise.
 async fn resolve_map(
     state: &AppState,
     request: &mut CreatePlanRequest,
-) -> Result<Arc<PreparedMap>, ApiError> {
+) -> Result<MapSource, ApiError> {
     let radius = request.inflate.unwrap_or(0);
     if radius > MAX_INFLATE {
         return Err(ApiError::InvalidRequest(format!(
@@ -266,22 +269,23 @@ async fn resolve_map(
     match (request.map_id.take(), request.map.take()) {
         (Some(id), None) => match state.store.resolve(&id, variant) {
             None => Err(ApiError::MapNotFound(id)),
-            Some(Resolved::Ready(map)) => Ok(map),
-            Some(Resolved::Pending(pending)) => Ok(run_blocking(move || pending.build()).await?),
+            Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
+            Some(Resolved::Pending(pending)) => Ok(MapSource::Build(Box::new(move |stop| {
+                pending.build_until(stop)
+            }))),
         },
         (None, Some(map)) => {
             // Inline maps are parsed for one request and dropped: a smaller limit of their own.
             let mut limits = state.limits();
             limits.max_cells = limits.max_cells.min(state.config.max_inline_cells);
-            let prepared = run_blocking(move || {
-                let (grid, _) = map.into_grid(&limits)?;
-                Ok::<_, ApiError>(if variant.is_base() {
-                    PreparedMap::plain(grid)
-                } else {
-                    variant.build(&grid)
-                })
-            });
-            Ok(Arc::new(prepared.await??))
+            let grid = run_blocking(move || map.into_grid(&limits).map(|(grid, _)| grid));
+            let grid = grid.await??;
+            if variant.is_base() {
+                return Ok(MapSource::Ready(Arc::new(PreparedMap::plain(grid))));
+            }
+            Ok(MapSource::Build(Box::new(move |stop| {
+                variant.build_until(&grid, stop).map(Arc::new)
+            })))
         }
         _ => Err(ApiError::InvalidRequest(
             "give exactly one of `map_id` or `map`".into(),

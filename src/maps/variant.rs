@@ -3,7 +3,7 @@
 //! A variant is derived data: it can always be rebuilt from its map, so the store may drop it
 //! whenever room is needed, even when its map is pinned.
 
-use crate::grid::{inflate, Grid};
+use crate::grid::{inflate_until, Grid};
 use crate::search::PreparedMap;
 use std::sync::Arc;
 
@@ -29,7 +29,20 @@ impl Variant {
     /// A variant has no jump table: it serves a few requests with one robot radius, where
     /// building the table (about as long as a long `jps` search on online scans) rarely pays.
     pub fn build(self, base: &Grid) -> PreparedMap {
-        PreparedMap::plain(inflate(base, self.inflate))
+        match self.build_until(base, || false) {
+            Some(map) => map,
+            None => unreachable!("a build that is never told to stop finishes"),
+        }
+    }
+
+    /// [`build`](Self::build) that gives up (`None`) once `should_stop` returns true, asked
+    /// every few rows: a large inflation is held to the request's deadline.
+    pub fn build_until(
+        self,
+        base: &Grid,
+        should_stop: impl FnMut() -> bool,
+    ) -> Option<PreparedMap> {
+        inflate_until(base, self.inflate, should_stop).map(PreparedMap::plain)
     }
 }
 
@@ -52,9 +65,21 @@ impl PendingVariant {
     /// Builds the variant (slow: run it off the async threads) and caches it while its map
     /// is stored and the budget has room; the caller gets it either way.
     pub fn build(self) -> Arc<PreparedMap> {
-        let built = Arc::new(self.variant.build(self.map.prepared.grid()));
+        match self.build_until(|| false) {
+            Some(map) => map,
+            None => unreachable!("a build that is never told to stop finishes"),
+        }
+    }
+
+    /// [`build`](Self::build) that gives up (`None`, nothing cached) once `should_stop`
+    /// returns true, asked every few rows.
+    pub fn build_until(self, should_stop: impl FnMut() -> bool) -> Option<Arc<PreparedMap>> {
+        let built = Arc::new(
+            self.variant
+                .build_until(self.map.prepared.grid(), should_stop)?,
+        );
         self.store
             .insert_variant(&self.map.id, self.variant, built.clone());
-        built
+        Some(built)
     }
 }
