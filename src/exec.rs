@@ -1,6 +1,7 @@
 //! Work off the async runtime: the planning pool, a fixed set of worker threads that run
-//! searches, and [`run_blocking`] for the other CPU-heavy jobs (parsing uploads, building jump
-//! tables and inflated maps, the start-up preload).
+//! searches (and first build the inflated map a search needs, under its deadline), and
+//! [`run_blocking`] for the other CPU-heavy jobs (parsing uploads, building jump tables, the
+//! start-up preload).
 //!
 //! Each worker owns one [`Scratch`], so after warm-up a query allocates no per-cell memory, and
 //! memory is bounded by the number of workers rather than by how many blocking threads tokio
@@ -18,28 +19,60 @@
 //! spinning before sleeping (as channels do) was tried and did not pay on two cores, where the
 //! spin takes the CPU the async threads need.
 
-use crate::search::{plan, Plan, PlanError, PreparedMap, Query, Scratch, Stop};
+use crate::search::{
+    plan, Plan, PlanError, PreparedMap, Query, Scratch, SearchStats, Stop, StopReason,
+};
 use std::collections::VecDeque;
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use tokio::sync::oneshot;
 use tracing::Span;
 
-struct Job {
-    map: Arc<PreparedMap>,
-    query: Query,
-    stop: Stop,
-    span: Span,
-    reply: oneshot::Sender<Result<Plan, PlanError>>,
+/// The map a plan runs on: ready, or still to be built by the worker, inside the plan's
+/// deadline (an inflated variant takes seconds on a large map).
+pub enum MapSource {
+    /// Ready to plan on.
+    Ready(Arc<PreparedMap>),
+    /// Builds the map, polling its argument (true: stop now) every so often and giving up
+    /// with `None` when told to.
+    Build(BuildMap),
 }
+
+/// A map build for [`MapSource::Build`]: given "should I stop now?", the map or `None`.
+pub type BuildMap = Box<dyn FnOnce(&mut dyn FnMut() -> bool) -> Option<Arc<PreparedMap>> + Send>;
+
+/// What a worker answers: the map it planned on (when it got that far) and the plan.
+pub type Planned = (Option<Arc<PreparedMap>>, Result<Plan, PlanError>);
+
+struct Job {
+    map: MapSource,
+    query: Query,
+    /// How long the search may run, counted from when a worker starts it.
+    budget: Duration,
+    /// Set when the requester went away.
+    cancel: Arc<AtomicBool>,
+    /// [`WAITING`], then [`STARTED`] (by the worker) or [`ABANDONED`] (by the requester, whose
+    /// queue wait ran out): whoever moves it first decides whether the job runs.
+    phase: Arc<AtomicU8>,
+    span: Span,
+    reply: oneshot::Sender<Planned>,
+}
+
+/// [`Job::phase`]: in the queue.
+const WAITING: u8 = 0;
+/// [`Job::phase`]: a worker took it and runs it.
+const STARTED: u8 = 1;
+/// [`Job::phase`]: the requester stopped waiting; the worker skips it.
+const ABANDONED: u8 = 2;
 
 /// Why a plan did not run to an answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum ExecError {
-    /// Every worker is busy and the queue is full.
-    #[error("all planning workers are busy and the queue is full")]
+    /// Every worker is busy and the queue is full, or the job waited in the queue past the
+    /// queue timeout.
+    #[error("all planning workers are busy and the queue is full or too slow")]
     Overloaded,
     /// The search (or a [`run_blocking`] job) panicked; the worker recovered, the request
     /// cannot.
@@ -121,6 +154,13 @@ impl Drop for CloseOnDrop {
 pub struct PlanPool {
     queue: Arc<CloseOnDrop>,
     in_flight: Arc<AtomicUsize>,
+    /// Search memory held by all the workers between jobs, for the metrics.
+    scratch_bytes: Arc<AtomicUsize>,
+    /// Most search memory one worker keeps after a job; shared so that
+    /// [`PlanPool::with_max_scratch_bytes`] can set it after the threads started.
+    max_scratch_bytes: Arc<AtomicUsize>,
+    /// Longest a job waits for a worker before [`ExecError::Overloaded`].
+    queue_timeout: Duration,
     workers: usize,
 }
 
@@ -137,19 +177,48 @@ impl PlanPool {
             capacity: queue.max(1),
         });
         let in_flight = Arc::new(AtomicUsize::new(0));
+        let scratch_bytes = Arc::new(AtomicUsize::new(0));
+        let max_scratch_bytes = Arc::new(AtomicUsize::new(usize::MAX));
         for i in 0..workers.max(1) {
+            let memory = WorkerMemory {
+                in_flight: in_flight.clone(),
+                scratch_bytes: scratch_bytes.clone(),
+                max_scratch_bytes: max_scratch_bytes.clone(),
+            };
             let shared = shared.clone();
-            let in_flight = in_flight.clone();
             std::thread::Builder::new()
                 .name(format!("planner-{i}"))
-                .spawn(move || worker(&shared, &in_flight))
+                .spawn(move || worker(&shared, &memory))
                 .expect("spawning a planning thread");
         }
         Self {
             queue: Arc::new(CloseOnDrop(shared)),
             in_flight,
+            scratch_bytes,
+            max_scratch_bytes,
+            queue_timeout: Duration::MAX,
             workers: workers.max(1),
         }
+    }
+
+    /// Bounds the time a job waits in the queue (default: unbounded): one not started by then
+    /// is answered [`ExecError::Overloaded`] and never runs.
+    pub fn with_queue_timeout(mut self, wait: Duration) -> Self {
+        self.queue_timeout = wait;
+        self
+    }
+
+    /// Caps the search memory a worker keeps between jobs (default: no cap): after a job, a
+    /// worker holding more frees all of it, so a few plans on huge maps do not leave gigabytes
+    /// resident. Applies from each worker's next job.
+    pub fn with_max_scratch_bytes(self, bytes: usize) -> Self {
+        self.max_scratch_bytes.store(bytes, Ordering::Relaxed);
+        self
+    }
+
+    /// Search memory the workers hold between jobs, in bytes.
+    pub fn scratch_bytes(&self) -> usize {
+        self.scratch_bytes.load(Ordering::Relaxed)
     }
 
     /// Number of worker threads.
@@ -162,22 +231,30 @@ impl PlanPool {
         self.in_flight.load(Ordering::Relaxed)
     }
 
-    /// Runs a plan on a worker, inside the caller's tracing span.
+    /// Runs a plan on a worker, inside the caller's tracing span; the worker first builds the
+    /// map when `map` says so, within the same budget (a build stopped by it answers
+    /// [`PlanError::Timeout`], or [`PlanError::Cancelled`], with empty stats).
     ///
-    /// The search stops at `deadline`; dropping the returned future before it completes (the
-    /// client went away) sets the cancel flag, so the worker frees up within a millisecond.
+    /// The search may run for `budget` from when a worker starts it, so time in the queue does
+    /// not eat into it; the queue wait itself is bounded by the queue timeout, past which the
+    /// job is answered [`ExecError::Overloaded`] and skipped by the worker. Dropping the
+    /// returned future before it completes (the client went away) sets the cancel flag, so the
+    /// worker skips the job or frees up within a millisecond.
     pub async fn run(
         &self,
-        map: Arc<PreparedMap>,
+        map: MapSource,
         query: Query,
-        deadline: Instant,
-    ) -> Result<Result<Plan, PlanError>, ExecError> {
+        budget: Duration,
+    ) -> Result<Planned, ExecError> {
         let cancel = Arc::new(AtomicBool::new(false));
-        let (reply, answer) = oneshot::channel();
+        let phase = Arc::new(AtomicU8::new(WAITING));
+        let (reply, mut answer) = oneshot::channel();
         let job = Job {
             map,
             query,
-            stop: Stop::new(Some(deadline), Some(cancel.clone())),
+            budget,
+            cancel: cancel.clone(),
+            phase: phase.clone(),
             span: Span::current(),
             reply,
         };
@@ -187,15 +264,24 @@ impl PlanPool {
             return Err(ExecError::Overloaded);
         }
         let _cancel_on_drop = CancelOnDrop(cancel);
-        // The worker replies to every job; only a panicking search drops the reply.
-        answer.await.map_err(|_| ExecError::WorkerFailed)
+        // The worker replies to every job it runs; only a panicking search drops the reply.
+        let waited = match tokio::time::timeout(self.queue_timeout, &mut answer).await {
+            Ok(answer) => return answer.map_err(|_| ExecError::WorkerFailed),
+            Err(_) => {
+                phase.compare_exchange(WAITING, ABANDONED, Ordering::AcqRel, Ordering::Acquire)
+            }
+        };
+        match waited {
+            Ok(_) => Err(ExecError::Overloaded), // never started, and now never will
+            Err(_) => answer.await.map_err(|_| ExecError::WorkerFailed), // started in time
+        }
     }
 }
 
 /// Runs blocking work on tokio's blocking threads, inside the caller's tracing span.
 ///
 /// For CPU-heavy jobs other than searches — parsing an upload or an inline map, building a
-/// jump table or an inflated map, the start-up preload — which would stall an async worker
+/// jump table, the start-up preload — which would stall an async worker
 /// thread for as long as they run. A panic in `work` comes back as
 /// [`ExecError::WorkerFailed`].
 pub async fn run_blocking<T: Send + 'static>(
@@ -217,31 +303,80 @@ impl Drop for CancelOnDrop {
     }
 }
 
-fn worker(queue: &Queue, in_flight: &AtomicUsize) {
+/// The pool's counters a worker updates.
+struct WorkerMemory {
+    in_flight: Arc<AtomicUsize>,
+    scratch_bytes: Arc<AtomicUsize>,
+    max_scratch_bytes: Arc<AtomicUsize>,
+}
+
+impl WorkerMemory {
+    /// Frees `scratch` if it holds more than the cap, then records what it holds, replacing
+    /// `held` (the worker's last report) in the pool's total.
+    fn settle(&self, scratch: &mut Scratch, held: &mut usize) {
+        scratch.release_if_over(self.max_scratch_bytes.load(Ordering::Relaxed));
+        let now = scratch.held_bytes();
+        self.scratch_bytes.fetch_add(now, Ordering::Relaxed);
+        self.scratch_bytes.fetch_sub(*held, Ordering::Relaxed);
+        *held = now;
+    }
+}
+
+/// The error for a map build that `stop` ended.
+fn stopped(stop: &Stop) -> PlanError {
+    match stop.check() {
+        Some(StopReason::Cancelled) => PlanError::Cancelled(SearchStats::default()),
+        _ => PlanError::Timeout(SearchStats::default()),
+    }
+}
+
+fn worker(queue: &Queue, memory: &WorkerMemory) {
+    let in_flight = &*memory.in_flight;
     let mut scratch = Scratch::default();
+    let mut held = 0;
     while let Some(job) = queue.pop() {
         let Job {
             map,
             query,
-            stop,
+            budget,
+            cancel,
+            phase,
             span,
             reply,
         } = job;
+        let started = phase.compare_exchange(WAITING, STARTED, Ordering::AcqRel, Ordering::Acquire);
+        if started.is_err() || cancel.load(Ordering::Relaxed) {
+            // The requester stopped waiting or went away: nobody wants the answer.
+            in_flight.fetch_sub(1, Ordering::Relaxed);
+            continue;
+        }
+        let stop = Stop::new(Instant::now().checked_add(budget), Some(cancel));
         let result = span.in_scope(|| {
             std::panic::catch_unwind(AssertUnwindSafe(|| {
-                plan(&*map, &query, &mut scratch, &stop)
+                let map = match map {
+                    MapSource::Ready(map) => map,
+                    MapSource::Build(build) => match build(&mut || stop.check().is_some()) {
+                        Some(map) => map,
+                        None => return (None, Err(stopped(&stop))),
+                    },
+                };
+                let planned = plan(&*map, &query, &mut scratch, &stop);
+                (Some(map), planned)
             }))
         });
         in_flight.fetch_sub(1, Ordering::Relaxed);
+        if result.is_err() {
+            // The scratch may be half-written.
+            span.in_scope(|| tracing::error!(?query, "planning worker panicked"));
+            scratch = Scratch::default();
+        }
+        // Before replying, so that the memory a requester sees reported is what stays held.
+        memory.settle(&mut scratch, &mut held);
         match result {
             Ok(result) => {
                 let _ = reply.send(result); // the requester may have gone away
             }
-            Err(_) => {
-                // Dropping `reply` tells the requester; the scratch may be half-written.
-                span.in_scope(|| tracing::error!(?query, "planning worker panicked"));
-                scratch = Scratch::default();
-            }
+            Err(_) => drop(reply), // tells the requester
         }
     }
 }

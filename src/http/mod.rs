@@ -92,7 +92,9 @@ impl AppState {
             .map(auth::Keys::load)
             .transpose()?;
         let rate_limiter = rate_limit::Limiter::new(config.rate_limit, config.rate_burst);
-        let pool = PlanPool::new(config.workers(), config.plan_queue);
+        let pool = PlanPool::new(config.workers(), config.plan_queue)
+            .with_max_scratch_bytes(config.max_scratch_bytes)
+            .with_queue_timeout(std::time::Duration::from_millis(config.queue_timeout_ms));
         Ok(Self(Arc::new(App {
             keys,
             rate_limiter,
