@@ -93,6 +93,15 @@ async fn one_busy_worker(queue_timeout_ms: u64) -> (Api, Value) {
     (api, across)
 }
 
+/// The blocking plan's own answer: it searches the 3000² map's left half, which a release
+/// build finishes (`no_path`) within its deadline and a debug build may not (`plan_timeout`).
+/// Either way it held the only worker; what it answered is not what these tests are about.
+fn assert_blocker_ended(reply: Reply) {
+    let code = reply.json()["code"].clone();
+    assert_eq!(reply.status.as_u16(), 422, "{}", reply.text());
+    assert!(code == "no_path" || code == "plan_timeout", "{code}");
+}
+
 /// A walled 200² map's plan across the wall: no path after expanding its 100 × 200 left half.
 fn small_no_path(timeout_ms: u64) -> Value {
     json!({"map": {"rows": walled_rows(200)}, "start": point((0, 0)), "goal": point((199, 0)),
@@ -113,7 +122,7 @@ async fn time_in_the_queue_does_not_count_against_timeout_ms() {
     // than its own 200 ms and still searches to the end.
     let body = api.plan(&small_no_path(200)).await.error(422, "no_path");
     assert_eq!(body["stats"]["expanded_nodes"], 100 * 200, "{body}");
-    long.await.unwrap().error(422, "plan_timeout");
+    assert_blocker_ended(long.await.unwrap());
 }
 
 #[tokio::test]
@@ -129,7 +138,7 @@ async fn a_plan_waiting_past_the_queue_timeout_is_shed_unrun() {
     let reply = api.plan(&small_no_path(60_000)).await;
     reply.error(503, "overloaded");
     assert!(reply.header("retry-after").is_some(), "Retry-After");
-    long.await.unwrap().error(422, "plan_timeout");
+    assert_blocker_ended(long.await.unwrap());
     // The shed plan never ran: only the long search was observed.
     let metrics = api.get("/metrics").await.text();
     let searches: Vec<&str> = metrics
