@@ -62,33 +62,44 @@ impl Modify for HeadLimits {
             ),
         ];
         for item in openapi.paths.paths.values_mut() {
-            let operations: [&mut Option<Operation>; 8] = [
-                &mut item.get,
-                &mut item.put,
-                &mut item.post,
-                &mut item.delete,
-                &mut item.options,
-                &mut item.head,
-                &mut item.patch,
-                &mut item.trace,
-            ];
-            for operation in operations.into_iter().flatten() {
+            for operation in operations(item) {
                 for (status, description) in &answers {
-                    let body = ContentBuilder::new()
-                        .schema(Some(Ref::from_schema_name("ErrorBody")))
-                        .build();
-                    let response = ResponseBuilder::new()
-                        .description(description.clone())
-                        .content("application/json", body)
-                        .build();
-                    operation
-                        .responses
-                        .responses
-                        .insert(status.to_string(), response.into());
+                    add_error_answer(operation, status, description);
                 }
             }
         }
     }
+}
+
+/// Every operation of a path item.
+fn operations(item: &mut utoipa::openapi::PathItem) -> impl Iterator<Item = &mut Operation> {
+    [
+        &mut item.get,
+        &mut item.put,
+        &mut item.post,
+        &mut item.delete,
+        &mut item.options,
+        &mut item.head,
+        &mut item.patch,
+        &mut item.trace,
+    ]
+    .into_iter()
+    .flatten()
+}
+
+/// Declares that `operation` may answer `status` with the standard error body.
+fn add_error_answer(operation: &mut Operation, status: &str, description: &str) {
+    let body = ContentBuilder::new()
+        .schema(Some(Ref::from_schema_name("ErrorBody")))
+        .build();
+    let response = ResponseBuilder::new()
+        .description(description)
+        .content("application/json", body)
+        .build();
+    operation
+        .responses
+        .responses
+        .insert(status.to_string(), response.into());
 }
 
 /// Adds the bearer security scheme of `--api-keys` and, on every operation but the probes, the
@@ -134,17 +145,7 @@ impl Modify for AccessControl {
             if path == "/healthz" || path == "/readyz" {
                 continue;
             }
-            let operations: [&mut Option<Operation>; 8] = [
-                &mut item.get,
-                &mut item.put,
-                &mut item.post,
-                &mut item.delete,
-                &mut item.options,
-                &mut item.head,
-                &mut item.patch,
-                &mut item.trace,
-            ];
-            for operation in operations.into_iter().flatten() {
+            for operation in operations(item) {
                 // A key, or none when the server runs without `--api-keys` (the empty
                 // requirement); `/metrics` may be public by `--public-metrics`.
                 operation.security = Some(vec![
@@ -152,17 +153,7 @@ impl Modify for AccessControl {
                     SecurityRequirement::default(),
                 ]);
                 for (status, description) in answers {
-                    let body = ContentBuilder::new()
-                        .schema(Some(Ref::from_schema_name("ErrorBody")))
-                        .build();
-                    let response = ResponseBuilder::new()
-                        .description(description)
-                        .content("application/json", body)
-                        .build();
-                    operation
-                        .responses
-                        .responses
-                        .insert(status.to_string(), response.into());
+                    add_error_answer(operation, status, description);
                 }
             }
         }
