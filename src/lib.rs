@@ -16,8 +16,9 @@
 //! - [`scen`]: Moving AI scenario files and the conformance / benchmark runner.
 //! - [`maps`]: the map store, a byte-bounded LRU cache of prepared maps and of their variants
 //!   (inflated copies); [`maps::MapStore::resolve`] answers a plan's lookup under one lock.
-//! - [`exec`]: work off the async runtime: the planning pool, and `run_blocking` for the
-//!   other CPU-heavy jobs (parsing, inflation, the preload).
+//! - [`exec`]: work off the async runtime: the planning pool (which also builds a plan's
+//!   inflated map under its deadline), and `run_blocking` for the other CPU-heavy jobs
+//!   (parsing, the preload).
 //! - [`http`]: the axum router (one module per resource), wire types shared between handlers
 //!   (`http::types`), error mapping and the OpenAPI document.
 //! - [`server`]: binds the router to a listener with graceful shutdown.
