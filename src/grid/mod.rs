@@ -8,10 +8,12 @@
 //! *padded index* is `(y + 1) * stride + (x + 1)` with `stride = width + 2`; planners work on
 //! padded indices throughout.
 
+mod frame;
 mod generate;
 mod inflate;
 mod parse;
 
+pub use frame::{Frame, FrameError, Origin};
 pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::{inflate, inflate_until};
 pub use parse::{

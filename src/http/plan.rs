@@ -265,7 +265,10 @@ async fn resolve_map(
             "inflate must be at most {MAX_INFLATE} cells, got {radius}"
         )));
     }
-    let variant = Variant { inflate: radius };
+    let variant = Variant {
+        inflate: radius,
+        allow_unknown: false,
+    };
     match (request.map_id.take(), request.map.take()) {
         (Some(id), None) => match state.store.resolve(&id, variant) {
             None => Err(ApiError::MapNotFound(id)),

@@ -13,11 +13,16 @@ use std::sync::Arc;
 pub struct Variant {
     /// Robot radius in cells by which obstacles are grown (0 = as stored).
     pub inflate: u32,
+    /// Whether unknown cells are traversable (Nav2's `allow_unknown`); as stored they are not.
+    pub allow_unknown: bool,
 }
 
 impl Variant {
     /// The map as stored.
-    pub const BASE: Variant = Variant { inflate: 0 };
+    pub const BASE: Variant = Variant {
+        inflate: 0,
+        allow_unknown: false,
+    };
 
     /// Whether this is the map as stored, with nothing to derive.
     pub fn is_base(self) -> bool {
@@ -74,9 +79,11 @@ impl PendingVariant {
     /// [`build`](Self::build) that gives up (`None`, nothing cached) once `should_stop`
     /// returns true, asked every few rows.
     pub fn build_until(self, should_stop: impl FnMut() -> bool) -> Option<Arc<PreparedMap>> {
+        let base = &self.map.prepared;
         let built = Arc::new(
             self.variant
-                .build_until(self.map.prepared.grid(), should_stop)?,
+                .build_until(base.grid(), should_stop)?
+                .with_frame(base.frame().copied()),
         );
         self.store
             .insert_variant(&self.map.id, self.variant, built.clone());

@@ -6,7 +6,7 @@
 //! [`JumpTable`] of [`jps`](super::Algorithm::Jps).
 
 use super::jump_table::JumpTable;
-use crate::grid::Grid;
+use crate::grid::{Frame, Grid};
 use std::time::{Duration, Instant};
 
 /// A map ready for planning: the grid and its derived artefacts.
@@ -18,6 +18,8 @@ pub struct PreparedMap {
     grid: Grid,
     jump_table: Option<JumpTable>,
     jump_table_build: Option<Duration>,
+    /// Where the map lies in the world, when it came with a frame: requests in metres need it.
+    frame: Option<Frame>,
 }
 
 impl PreparedMap {
@@ -31,6 +33,7 @@ impl PreparedMap {
             grid,
             jump_table,
             jump_table_build,
+            frame: None,
         }
     }
 
@@ -41,7 +44,19 @@ impl PreparedMap {
             grid,
             jump_table: None,
             jump_table_build: None,
+            frame: None,
         }
+    }
+
+    /// The same map placed in the world by `frame` (or in none).
+    pub fn with_frame(mut self, frame: Option<Frame>) -> Self {
+        self.frame = frame;
+        self
+    }
+
+    /// The map's frame, when it has one.
+    pub fn frame(&self) -> Option<&Frame> {
+        self.frame.as_ref()
     }
 
     /// The occupancy grid.
