@@ -416,7 +416,10 @@ mod tests {
         let (map, _) = store.insert(grid(1), None, None, false).unwrap();
         let base = ready(store.resolve(&map.id, Variant::BASE)).unwrap();
         assert!(Arc::ptr_eq(&base, &map.prepared));
-        let inflated = Variant { inflate: 1 };
+        let inflated = Variant {
+            inflate: 1,
+            ..Variant::BASE
+        };
         let Some(Resolved::Pending(pending)) = store.resolve(&map.id, inflated) else {
             panic!("an uncached variant must be built");
         };
@@ -435,8 +438,13 @@ mod tests {
     fn a_variant_never_evicts_a_map() {
         let store = Arc::new(MapStore::new(PreparedMap::new(grid(1)).memory_bytes() + 16));
         let (map, _) = store.insert(grid(1), None, None, false).unwrap();
-        let Some(Resolved::Pending(pending)) = store.resolve(&map.id, Variant { inflate: 1 })
-        else {
+        let Some(Resolved::Pending(pending)) = store.resolve(
+            &map.id,
+            Variant {
+                inflate: 1,
+                ..Variant::BASE
+            },
+        ) else {
             panic!("an uncached variant must be built");
         };
         pending.build(); // no room beside its map: returned, not cached
@@ -450,7 +458,13 @@ mod tests {
         let (a, _) = two.insert(grid(1), None, None, false).unwrap();
         let (b, _) = two.insert(grid(2), None, None, false).unwrap();
         two.get(&b.id);
-        let Some(Resolved::Pending(pending)) = two.resolve(&b.id, Variant { inflate: 1 }) else {
+        let Some(Resolved::Pending(pending)) = two.resolve(
+            &b.id,
+            Variant {
+                inflate: 1,
+                ..Variant::BASE
+            },
+        ) else {
             panic!("an uncached variant must be built");
         };
         pending.build();
@@ -469,18 +483,38 @@ mod tests {
         let upload_bytes = PreparedMap::new(big(1)).memory_bytes() + 16;
         let store = Arc::new(MapStore::new(pinned_bytes + upload_bytes));
         let (pinned, _) = store.insert(big(0), Some("p".into()), None, true).unwrap();
-        let Some(Resolved::Pending(pending)) = store.resolve("p", Variant { inflate: 1 }) else {
+        let Some(Resolved::Pending(pending)) = store.resolve(
+            "p",
+            Variant {
+                inflate: 1,
+                ..Variant::BASE
+            },
+        ) else {
             panic!("an uncached variant must be built");
         };
         pending.build();
         assert!(
-            ready(store.resolve("p", Variant { inflate: 1 })).is_some(),
+            ready(store.resolve(
+                "p",
+                Variant {
+                    inflate: 1,
+                    ..Variant::BASE
+                }
+            ))
+            .is_some(),
             "it fit"
         );
         let (upload, inserted) = store.insert(big(1), None, None, false).unwrap();
         assert_eq!(inserted, Inserted::Created);
         assert!(
-            ready(store.resolve("p", Variant { inflate: 1 })).is_none(),
+            ready(store.resolve(
+                "p",
+                Variant {
+                    inflate: 1,
+                    ..Variant::BASE
+                }
+            ))
+            .is_none(),
             "evicted"
         );
         assert!(store.get(&upload.id).is_some() && store.get(&pinned.id).is_some());
