@@ -21,7 +21,7 @@ fn main() -> ExitCode {
         Some(Command::Paper(args)) => {
             match gridplan::cli::run_paper(args.out.as_deref(), args.repetitions) {
                 Ok(report) => {
-                    print!("{report}");
+                    gridplan::cli::print_line(report.trim_end_matches('\n'));
                     ExitCode::SUCCESS
                 }
                 Err(e) => fail(&e),
@@ -37,7 +37,9 @@ fn main() -> ExitCode {
             Err(e) => fail(&e),
         },
         Some(Command::Openapi) => {
-            print!("{}", gridplan::http::openapi::document_json());
+            gridplan::cli::print_line(
+                gridplan::http::openapi::document_json().trim_end_matches('\n'),
+            );
             ExitCode::SUCCESS
         }
     }

@@ -50,7 +50,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<(), String> {
         std::fs::write(path, plan_svg(&grid, &query, &found))
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    println!("{}", plan_json(&query, &found, received));
+    super::print_line(&plan_json(&query, &found, received).to_string());
     Ok(())
 }
 

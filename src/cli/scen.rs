@@ -67,9 +67,8 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
     let search_time_s = summary.search_time.as_secs_f64();
     let median_search_us = summary.median_search.as_secs_f64() * 1e6;
     if args.json {
-        println!(
-            "{}",
-            serde_json::json!({
+        super::print_line(
+            &serde_json::json!({
                 "scenarios": summary.scenarios,
                 "mismatches": summary.mismatches,
                 "search_time_s": search_time_s,
@@ -79,9 +78,10 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
                 "optimal": judged,
                 "jump_table_ms": jump_table_ms,
             })
+            .to_string(),
         );
     } else {
-        println!(
+        super::print_line(&format!(
             "{}: {} scenarios, {} mismatches, search time {search_time_s:.3} s (median {median_search_us:.1} µs), {} nodes expanded, mean cost / optimal {:.4}, jump table {}",
             args.file.display(),
             summary.scenarios,
@@ -89,7 +89,7 @@ pub fn run_scen(args: &ScenArgs) -> Result<usize, String> {
             summary.expanded_nodes,
             summary.mean_cost_ratio,
             jump_table_ms.map_or("none".to_string(), |ms| format!("built in {ms:.1} ms"))
-        );
+        ));
     }
     Ok(if judged { summary.mismatches } else { 0 })
 }
