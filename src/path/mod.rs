@@ -1,10 +1,14 @@
-//! What happens after the search: measuring and smoothing paths.
+//! What happens after the search: measuring and smoothing paths, and the exact check that a
+//! smoothed polyline stays out of blocked cells.
 
+mod clearance;
 mod collinear;
+mod orient;
 mod smooth;
 
+pub use clearance::{polyline_clear, segment_clear};
 pub use collinear::remove_collinear;
-pub use smooth::{bezier_smooth, points_free, polyline_length, SAMPLE_SPACING};
+pub use smooth::{bezier_smooth, polyline_length, SAMPLE_SPACING};
 
 use crate::grid::Cell;
 

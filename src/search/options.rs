@@ -99,8 +99,9 @@ pub enum Smoothing {
     None,
     /// Co-linear node removal (Eq. 14): drop the middle node of every collinear triple.
     Collinear,
-    /// Co-linear removal, then a cubic Bezier (Eq. 15) at each turning point, shrunk wherever it
-    /// would touch a blocked cell.
+    /// Co-linear removal, then a cubic Bezier (Eq. 15) at each turning point, shrunk wherever a
+    /// segment of its sampled polyline would enter a blocked cell (checked exactly; touching an
+    /// edge or corner is allowed).
     Bezier,
 }
 

@@ -10,6 +10,7 @@
 //! - [`movingai`]: the Moving AI maps and scenarios in `../shared/movingai/` and the list of the
 //!   13 maps; the benchmark compiles this one file too;
 //! - [`check`]: the move-by-move path checker and the plain reference Dijkstra;
+//! - [`curve_check`]: the exact (rational) judge of smoothed polylines against blocked cells;
 //! - [`planner`]: the tests' one door to the core planner.
 //!
 //! Each test binary uses a different subset, hence the `dead_code` and `unused_imports`
@@ -18,6 +19,7 @@
 
 pub mod api;
 pub mod check;
+pub mod curve_check;
 pub mod maps;
 pub mod movingai;
 pub mod planner;
