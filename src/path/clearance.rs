@@ -19,14 +19,19 @@ type Point = (f64, f64);
 /// blocked cell, decided exactly for any `f64` inputs (a non-finite coordinate is never clear).
 ///
 /// The walk visits, column by column over the segment's extent, the rows the segment spans in
-/// that column, widened by one row on each side. Only that choice uses rounded arithmetic, and
-/// its error (far below 10⁻³ cells on any map a `u32` can index) is covered by the one row of
-/// slack, so no cell the segment touches is missed — including the corner-touch cases where it
-/// passes exactly through a lattice corner. Free cells are skipped after one bit lookup; each
-/// blocked one is decided by [`enters_cell`].
+/// that column, so every cell the segment touches — including the corner-touch cases where it
+/// passes exactly through a lattice corner. The columns (and the rows of the bounding box) are
+/// exact: cell `i`'s open interval `(i − ½, i + ½)` meets `[lo, hi]` only if
+/// `round(lo) ≤ i ≤ round(hi)`, and `f64::round` does not round in the inexact sense (its ties
+/// go away from zero, which can only add a cell the exact test then clears). The rows within a
+/// column come from the segment's y at the column's sides, computed in `f64`: with `u = 2⁻⁵³`
+/// that y is off by at most `13u·(|p.y| + |q.y|)`, and the span is widened by
+/// [`ROW_SLACK`]` · (1 + |p.y| + |q.y|)`, thousands of times more, before rounding the same way.
+/// Free cells are skipped after one bit lookup; each blocked one is decided exactly by
+/// [`enters_cell`].
 ///
 /// Complexity: O(columns + rows) cells visited, where columns and rows are those of the
-/// segment's bounding box; a segment of the sampled curves (≤ 0.1 cells long) visits at most 16.
+/// segment's bounding box; a segment of the sampled curves (≤ 0.1 cells long) visits at most 4.
 pub fn segment_clear(grid: &Grid, p: Point, q: Point) -> bool {
     if !(p.0.is_finite() && p.1.is_finite() && q.0.is_finite() && q.1.is_finite()) {
         return false;
@@ -36,14 +41,14 @@ pub fn segment_clear(grid: &Grid, p: Point, q: Point) -> bool {
     }
     let (x_lo, x_hi) = (p.0.min(q.0), p.0.max(q.0));
     let (y_lo, y_hi) = (p.1.min(q.1), p.1.max(q.1));
-    // Both ends are on the map, so these are within −1 ..= width (or height).
-    let clamp_row = |j: f64| (j as i64).clamp(0, grid.height() as i64 - 1);
-    let clamp_column = |i: f64| (i as i64).clamp(0, grid.width() as i64 - 1);
-    let (row_min, row_max) = (clamp_row(y_lo.round() - 1.0), clamp_row(y_hi.round() + 1.0));
-    for i in clamp_column(x_lo.round() - 1.0)..=clamp_column(x_hi.round() + 1.0) {
+    // Both ends are on the map, so the rounded values are within −1 ..= width (or height).
+    let row = |y: f64| (y.round() as i64).clamp(0, grid.height() as i64 - 1);
+    let column = |x: f64| (x.round() as i64).clamp(0, grid.width() as i64 - 1);
+    let (row_lo, row_hi) = (row(y_lo), row(y_hi));
+    let slack = ROW_SLACK * (1.0 + p.1.abs() + q.1.abs());
+    for i in column(x_lo)..=column(x_hi) {
         let (y_a, y_b) = y_span_in_column(p, q, i as f64, (x_lo, x_hi), (y_lo, y_hi));
-        let rows = clamp_row(y_a.min(y_b).round() - 1.0).max(row_min)
-            ..=clamp_row(y_a.max(y_b).round() + 1.0).min(row_max);
+        let rows = row(y_a.min(y_b) - slack).max(row_lo)..=row(y_a.max(y_b) + slack).min(row_hi);
         for j in rows {
             let blocked = !grid.is_free(Cell::new(i as u32, j as u32));
             if blocked && enters_cell(p, q, i, j) {
@@ -53,6 +58,9 @@ pub fn segment_clear(grid: &Grid, p: Point, q: Point) -> bool {
     }
     true
 }
+
+/// 2⁻⁴⁰: the relative widening of a column's row span, against an `f64` error below 2⁻⁴⁹.
+const ROW_SLACK: f64 = 1.0 / (1u64 << 40) as f64;
 
 /// Whether every segment of `points` passes [`segment_clear`]; a single point is checked as a
 /// segment of length zero, and no points are clear.

@@ -7,7 +7,7 @@
 //! and a corner whose sampled curve would enter a blocked cell — checked exactly, segment by
 //! segment ([`polyline_clear`]) — is tightened until it passes or becomes sharp again.
 
-use super::clearance::polyline_clear;
+use super::clearance::{polyline_clear, segment_clear};
 use super::collinear::cross;
 use crate::grid::{Cell, Grid};
 
@@ -54,9 +54,10 @@ const STRAIGHT_STEP: f64 = SAMPLE_SPACING - 1.0 / (1u64 << 14) as f64;
 /// waypoint segments *exactly*: their points are placed at dyadic positions along each segment,
 /// computed without rounding (see [`Leg::at`]), so a straight piece is clear whenever its
 /// segment is — and every legal move is (a diagonal under the paper's corner rule touches the
-/// blocked side cell only at its corner). So for a legal path every segment of the result
-/// passes the exact check. A straight piece that fails all the same (the input was not clear)
-/// is reported at debug level and kept as given.
+/// blocked side cell only at its corner). Each straight piece is still checked, as the one
+/// segment from its first to its last point (the same set of points as its polyline), so every
+/// segment of the result has passed the exact check. A straight piece that fails all the same
+/// (the waypoint polyline was not clear) is reported at debug level and kept as given.
 ///
 /// - `grid`: the map the curve must stay on.
 /// - `waypoints`: the polyline, usually [`remove_collinear`](super::remove_collinear) applied to
@@ -92,9 +93,11 @@ pub fn bezier_smooth(grid: &Grid, waypoints: &[Cell]) -> Vec<Point> {
         let after = corners.get(i).and_then(Option::as_ref);
         let from = before.map_or(0.0, |c| c.t_out);
         let to = after.map_or(leg.moves, |c| leg.moves - c.t_in);
-        let first = out.len() - 1;
+        let start = out[out.len() - 1];
         leg.push_straight(&mut out, from, to);
-        input_clear &= polyline_clear(grid, &out[first..]);
+        // The piece's points lie exactly on the segment between its ends, so that segment is
+        // the same set of points as the piece's polyline: one check covers them all.
+        input_clear &= segment_clear(grid, start, out[out.len() - 1]);
         if let Some(corner) = after {
             corner.curve.push_samples(&mut out);
         }
