@@ -37,6 +37,19 @@ pub const DEFAULT_QUEUE_TIMEOUT_MS: u64 = 1000;
 pub const DEFAULT_DATA_DIR: Option<&str> = None;
 /// Default number of plans that may wait for a worker before new ones are refused.
 pub const DEFAULT_PLAN_QUEUE: usize = 64;
+/// Default time a request head may take to arrive: 10 s, as the issue asks and about what
+/// nginx (60 s) and Go's servers are usually tightened to; a real client sends its head in one
+/// packet.
+pub const DEFAULT_HEADER_TIMEOUT_MS: u64 = 10_000;
+/// Default time a whole request body may take to arrive once its head is in: 30 s, which lets
+/// the largest body (96 MiB) through at about 3.2 MB/s.
+pub const DEFAULT_BODY_TIMEOUT_MS: u64 = 30_000;
+/// Default time a kept-alive connection may stay silent between two requests: 60 s, the idle
+/// timeout of common load balancers, so that they (not we) close first.
+pub const DEFAULT_IDLE_TIMEOUT_MS: u64 = 60_000;
+/// Default time the requests in flight get to finish after SIGTERM before every connection
+/// left is closed: 10 s, a third of Kubernetes' default termination grace.
+pub const DEFAULT_SHUTDOWN_GRACE_MS: u64 = 10_000;
 
 /// gridplan: a path-planning service for occupancy grid maps.
 #[derive(Debug, Parser)]
@@ -120,6 +133,34 @@ pub struct ServeConfig {
     /// `--plan-timeout-ms`) starts when a worker takes the plan.
     #[arg(long, env = "GRIDPLAN_QUEUE_TIMEOUT_MS", default_value_t = DEFAULT_QUEUE_TIMEOUT_MS)]
     pub queue_timeout_ms: u64,
+
+    // Connections.
+    /// Longest a request head may take to arrive, in milliseconds: from the accept on a new
+    /// connection, from its first byte on a kept-alive one. Past it the connection is closed,
+    /// after a 408 `request_timeout` if part of a head had come.
+    #[arg(long, env = "GRIDPLAN_HEADER_TIMEOUT_MS", default_value_t = DEFAULT_HEADER_TIMEOUT_MS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub header_timeout_ms: u64,
+    /// Longest a request body may take to arrive once its head is in, in milliseconds; past it
+    /// the request answers 408 `request_timeout` and the connection is closed.
+    #[arg(long, env = "GRIDPLAN_BODY_TIMEOUT_MS", default_value_t = DEFAULT_BODY_TIMEOUT_MS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub body_timeout_ms: u64,
+    /// Longest a kept-alive connection may stay silent between two requests, in milliseconds;
+    /// then it is closed.
+    #[arg(long, env = "GRIDPLAN_IDLE_TIMEOUT_MS", default_value_t = DEFAULT_IDLE_TIMEOUT_MS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub idle_timeout_ms: u64,
+    /// Client connections open at once (default: the open-file limit less a tenth, at most 1024,
+    /// kept for files; capped at 16 384). At the limit the connection idle or stuck in its
+    /// head the longest is closed to make room, so new clients are still served.
+    #[arg(long, env = "GRIDPLAN_MAX_CONNECTIONS",
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_connections: Option<u64>,
+    /// After SIGTERM, how long the requests in flight get to finish, in milliseconds; then every
+    /// connection left is closed and the process exits.
+    #[arg(long, env = "GRIDPLAN_SHUTDOWN_GRACE_MS", default_value_t = DEFAULT_SHUTDOWN_GRACE_MS)]
+    pub shutdown_grace_ms: u64,
     /// Log format.
     #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
@@ -178,6 +219,14 @@ impl Default for ServeConfig {
             max_scratch_bytes: DEFAULT_MAX_SCRATCH_BYTES,
             max_inline_cells: DEFAULT_MAX_INLINE_CELLS,
             queue_timeout_ms: DEFAULT_QUEUE_TIMEOUT_MS,
+
+            // Connections.
+            header_timeout_ms: DEFAULT_HEADER_TIMEOUT_MS,
+            body_timeout_ms: DEFAULT_BODY_TIMEOUT_MS,
+            idle_timeout_ms: DEFAULT_IDLE_TIMEOUT_MS,
+            max_connections: None,
+            shutdown_grace_ms: DEFAULT_SHUTDOWN_GRACE_MS,
+
             log_format: LogFormat::Text,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
 

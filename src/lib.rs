@@ -21,7 +21,8 @@
 //!   (parsing, the preload).
 //! - [`http`]: the axum router (one module per resource), wire types shared between handlers
 //!   (`http::types`), error mapping and the OpenAPI document.
-//! - [`server`]: binds the router to a listener with graceful shutdown.
+//! - [`server`]: serves the router on a listener with its own accept loop: connection limits
+//!   and eviction, header, body, idle and send timeouts, graceful shutdown with a grace.
 //! - [`config`]: the command line; [`cli`]: the other subcommands (`scen`, `plan`, `paper`,
 //!   `maps`, and `loadtest`, the load generator for `POST /plan`), built on the core types.
 //!

@@ -49,7 +49,11 @@ fn serve(config: gridplan::config::ServeConfig) -> ExitCode {
         Ok(rt) => rt,
         Err(e) => return fail(&format!("cannot start the async runtime: {e}")),
     };
-    match runtime.block_on(gridplan::server::serve(config)) {
+    let served = runtime.block_on(gridplan::server::serve(config));
+    // Past the shutdown grace nothing is waited for: not a parse still running on a blocking
+    // thread either.
+    runtime.shutdown_timeout(std::time::Duration::from_millis(500));
+    match served {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e.to_string()),
     }

@@ -191,6 +191,8 @@ async fn graceful_shutdown_lets_the_plan_in_flight_finish() {
         dir,
         ServeConfig {
             max_concurrent_plans: Some(1),
+            // However slow the build, the plan in flight finishes before the grace is over.
+            shutdown_grace_ms: 120_000,
             ..ServeConfig::default()
         },
     )

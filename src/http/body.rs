@@ -1,5 +1,9 @@
 //! Reading request bodies into our error type, so that even a rejected body answers with the
 //! standard `{"code", "message"}` JSON.
+//!
+//! The server ([`crate::server`]) bounds the time a body may take to arrive: past
+//! `--body-timeout-ms` the body it hands to axum yields a [`BodyTimeout`] error, which
+//! [`read_body`] answers with 408 `request_timeout`.
 
 use super::error::ApiError;
 use crate::grid::{shorten, shorten_to};
@@ -8,15 +12,37 @@ use axum::extract::rejection::BytesRejection;
 use axum::http::StatusCode;
 use serde::de::DeserializeOwned;
 
-/// The body, or `payload_too_large` / `invalid_request`.
+/// The error of a request body that did not arrive within `--body-timeout-ms` (the
+/// milliseconds given).
+#[derive(Debug, Clone, Copy, thiserror::Error)]
+#[error("the request body did not arrive within {0} ms")]
+pub struct BodyTimeout(pub u64);
+
+/// The body, or `payload_too_large` / `request_timeout` / `invalid_request`.
 pub fn read_body(body: Result<Bytes, BytesRejection>, limit: usize) -> Result<Bytes, ApiError> {
     body.map_err(|rejection| {
         if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::PayloadTooLarge(limit)
+        } else if let Some(BodyTimeout(ms)) = timed_out(&rejection) {
+            ApiError::RequestTimeout { part: "body", ms }
         } else {
             ApiError::InvalidRequest(shorten(&rejection.body_text()).into_owned())
         }
     })
+}
+
+/// The [`BodyTimeout`] behind `rejection`, if that is why the body could not be read: axum
+/// wraps the body's error once or twice on its way to the extractor, so the whole chain of
+/// sources is searched.
+fn timed_out(rejection: &BytesRejection) -> Option<BodyTimeout> {
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(rejection);
+    while let Some(error) = cause {
+        if let Some(timeout) = error.downcast_ref::<BodyTimeout>() {
+            return Some(*timeout);
+        }
+        cause = error.source();
+    }
+    None
 }
 
 /// Parses JSON, turning serde's message (which names the field and position) into

@@ -66,6 +66,15 @@ pub enum ApiError {
     /// 415 `unsupported_media_type`.
     #[error("{0}")]
     UnsupportedMediaType(String),
+    /// 408 `request_timeout`: the request head or body (the part named) did not arrive within
+    /// its time (the milliseconds given); the connection is closed after the answer.
+    #[error("the request {part} did not arrive within {ms} ms")]
+    RequestTimeout {
+        /// `head` or `body`.
+        part: &'static str,
+        /// The timeout that ran out: `--header-timeout-ms` or `--body-timeout-ms`.
+        ms: u64,
+    },
     /// 422 `invalid_map` or 413 `map_too_large`.
     #[error(transparent)]
     Map(#[from] MapError),
@@ -166,6 +175,7 @@ impl ApiError {
             ApiError::UnsupportedMediaType(_) => {
                 (S::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")
             }
+            ApiError::RequestTimeout { .. } => (S::REQUEST_TIMEOUT, "request_timeout"),
             ApiError::Map(MapError::Invalid { .. }) => (S::UNPROCESSABLE_ENTITY, "invalid_map"),
             ApiError::Map(MapError::TooLarge { .. }) => (S::PAYLOAD_TOO_LARGE, "map_too_large"),
             ApiError::Store(StoreError::CacheFull { .. }) => {

@@ -48,6 +48,8 @@ pub struct Metrics {
     requests: Mutex<Vec<RequestCount>>,
     searches: Mutex<BTreeMap<&'static str, Searches>>,
     errors: Mutex<BTreeMap<&'static str, u64>>,
+    /// Open connections, evictions and timeouts, kept by the server.
+    pub connections: super::connection_metrics::ConnectionMetrics,
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -157,6 +159,7 @@ impl Metrics {
         let _ = writeln!(out, "# HELP gridplan_map_cache_bytes Bytes used by cached maps.\n# TYPE gridplan_map_cache_bytes gauge\ngridplan_map_cache_bytes {bytes}");
         let _ = writeln!(out, "# HELP gridplan_plans_in_flight Plans running or queued.\n# TYPE gridplan_plans_in_flight gauge\ngridplan_plans_in_flight {in_flight}");
         let _ = writeln!(out, "# HELP gridplan_worker_scratch_bytes Search memory the planning workers keep between jobs.\n# TYPE gridplan_worker_scratch_bytes gauge\ngridplan_worker_scratch_bytes {scratch}");
+        self.connections.render(&mut out);
         out
     }
 }

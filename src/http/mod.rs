@@ -5,6 +5,7 @@
 
 pub mod auth;
 mod body;
+pub mod connection_metrics;
 pub mod error;
 mod health;
 pub mod limits;
@@ -16,6 +17,8 @@ pub mod plan_request;
 pub mod rate_limit;
 mod request_id;
 pub mod types;
+
+pub use body::BodyTimeout;
 
 use crate::config::ServeConfig;
 use crate::exec::PlanPool;

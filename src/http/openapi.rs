@@ -27,7 +27,7 @@ use utoipa::{Modify, OpenApi};
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
     )),
-    modifiers(&HeadLimits, &AccessControl),
+    modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
     tags(
         (name = "maps", description = "Upload and manage occupancy grid maps"),
         (name = "plan", description = "Path planning"),
@@ -154,6 +154,27 @@ impl Modify for AccessControl {
                 ]);
                 for (status, description) in answers {
                     add_error_answer(operation, status, description);
+                }
+            }
+        }
+    }
+}
+
+/// Adds the 408 answer of `--body-timeout-ms` to every operation that takes a body. (A head
+/// that does not arrive in time is answered 408 too, but before any route is known.)
+struct BodyTimeout;
+
+impl Modify for BodyTimeout {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        for item in openapi.paths.paths.values_mut() {
+            for operation in operations(item) {
+                if operation.request_body.is_some() {
+                    add_error_answer(
+                        operation,
+                        "408",
+                        "`request_timeout`: the body did not arrive within `--body-timeout-ms` \
+                         of the head; the connection is closed after the answer",
+                    );
                 }
             }
         }

@@ -5,6 +5,9 @@
 //! - [`api`]: the in-process HTTP client (`router(state)` through `tower::ServiceExt::oneshot`)
 //!   and the [`Reply`] every HTTP test reads;
 //! - [`socket`]: the same [`Reply`] from a real socket, for the tests `oneshot` cannot cover;
+//! - [`keepalive`]: one client connection held open across requests, idle or half-written;
+//! - [`child`]: a `gridplan serve` child process, for tests that need its own file limit or
+//!   SIGTERM;
 //! - [`wire`]: assertions on answer bodies (the error shape, path points, metrics text);
 //! - [`maps`]: map builders on text rows (literal, open, walled, seeded random);
 //! - [`movingai`]: the Moving AI maps and scenarios in `../shared/movingai/` and the list of the
@@ -18,6 +21,8 @@
 
 pub mod api;
 pub mod check;
+pub mod child;
+pub mod keepalive;
 pub mod maps;
 pub mod movingai;
 pub mod planner;
@@ -26,6 +31,8 @@ pub mod wire;
 
 pub use api::*;
 pub use check::*;
+pub use child::*;
+pub use keepalive::*;
 pub use maps::*;
 pub use planner::*;
 pub use socket::*;

@@ -126,7 +126,7 @@ async fn read_to_end(stream: &TcpStream) -> io::Result<Vec<u8>> {
 }
 
 /// Parses a complete HTTP/1.1 response (status line, headers, a sized or chunked body).
-fn parse_response(raw: &[u8]) -> Reply {
+pub fn parse_response(raw: &[u8]) -> Reply {
     let split = raw
         .windows(4)
         .position(|w| w == b"\r\n\r\n")

@@ -1,10 +1,32 @@
-//! Running the service: logging, preloading maps, serving with graceful shutdown.
+//! Running the service: logging, preloading maps, accepting and serving connections, shutting
+//! down gracefully.
+//!
+//! # Layout
+//! - `accept`: the accept loop, which never dies: at `--max-connections` it evicts, on
+//!   EMFILE it evicts and backs off;
+//! - `registry`: the open connections, and which of them wait for a request head (the ones
+//!   that may be evicted), longest first;
+//! - `connection`: one connection's task: hyper's HTTP/1 connection under our header, idle
+//!   and shutdown timers;
+//! - `exchange`: what each request passes on its connection: the socket that notes a head's
+//!   first bytes, the body with its timeout, the answer that marks the request done;
+//! - [`fd_limit`]: the open-file limit, raised at start-up, and the default connection cap.
+
+mod accept;
+mod connection;
+mod exchange;
+pub mod fd_limit;
+mod registry;
 
 use crate::config::{LogFormat, ServeConfig};
 use crate::exec::run_blocking;
 use crate::http::{router, AppState};
 use crate::maps::{load_dir, reload, DataDir, PreloadError};
+use connection::{Context, Timeouts};
+use registry::Registry;
 use std::future::Future;
+use std::sync::Arc;
+use std::time::Duration;
 use tokio::net::TcpListener;
 
 /// Installs the global tracing subscriber: human-readable lines or JSON, filtered by `RUST_LOG`
@@ -30,9 +52,13 @@ pub fn init_tracing(format: LogFormat) {
 /// The maps of `--maps-dir` are loaded in the background after the socket is open, then (with
 /// `--data-dir`) the durable uploads of earlier runs; `/readyz` answers 503 until both are in. A
 /// bad map file in `--maps-dir`, or a data folder that cannot be created or listed, stops the
-/// server with an error; a bad file in the data folder is only skipped and logged. When `shutdown`
-/// completes, new requests get 503 `shutting_down`, and the call returns once the requests in
-/// flight (and their plans) have finished.
+/// server with an error; a bad file in the data folder is only skipped and logged.
+///
+/// When `shutdown` completes the listener is closed; requests that arrive on connections still
+/// open get 503 `shutting_down` with `Connection: close`, every answer from then on closes its
+/// connection, and the call returns once every connection is closed — the requests in flight
+/// (and their plans) finished — or, at the latest, when `--shutdown-grace-ms` is over, after
+/// closing the connections left.
 pub async fn run(
     listener: TcpListener,
     state: AppState,
@@ -93,21 +119,77 @@ pub async fn run(
                 let _ = failed_tx.send(Some(message));
             }
         }
-        tracing::info!("shutting down: refusing new requests, finishing those in flight");
+        tracing::info!(
+            "shutting down: no new connections; refusing new requests, finishing those in flight"
+        );
         gate.begin_shutdown();
     };
-    // With the peer address, so that rate limits without keys can be per client IP.
-    let app = axum::ServiceExt::<axum::extract::Request>::into_make_service_with_connect_info::<
-        std::net::SocketAddr,
-    >(router(state));
-    axum::serve(listener, app)
-        .with_graceful_shutdown(stop)
-        .await?;
+    serve_connections(listener, state, stop).await?;
     let failure = failed_rx.borrow_and_update().clone();
     match failure {
         Some(message) => Err(std::io::Error::other(message)),
         None => Ok(()),
     }
+}
+
+/// Accepts and serves connections on `listener` until `stop` completes, then waits for the
+/// open ones to close, at most `--shutdown-grace-ms`, and closes those left.
+async fn serve_connections(
+    listener: TcpListener,
+    state: AppState,
+    stop: impl Future<Output = ()>,
+) -> std::io::Result<()> {
+    let config = &state.config;
+    let max_connections = config
+        .max_connections
+        .unwrap_or_else(|| fd_limit::default_max_connections(fd_limit::current()));
+    let timeouts = Timeouts::of(config);
+    let grace = Duration::from_millis(config.shutdown_grace_ms);
+    tracing::info!(
+        addr = %listener.local_addr()?,
+        workers = config.workers(),
+        max_connections,
+        header_timeout_ms = config.header_timeout_ms,
+        body_timeout_ms = config.body_timeout_ms,
+        idle_timeout_ms = config.idle_timeout_ms,
+        "gridplan listening"
+    );
+    let registry = Registry::new(state.clone());
+    let (end_grace, grace_over) = tokio::sync::watch::channel(false);
+    let ctx = Arc::new(Context {
+        app: router(state.clone()),
+        state: state.clone(),
+        timeouts,
+        grace_over,
+    });
+    let max = usize::try_from(max_connections).unwrap_or(usize::MAX);
+    tokio::select! {
+        () = accept::accept_loop(listener, Arc::clone(&registry), max, ctx) => {}
+        () = stop => {}
+    }
+    // The accept loop, and with it the listener, is dropped: no new connections.
+    let open = registry.open();
+    if open > 0 {
+        tracing::info!(
+            open,
+            grace_ms = config.shutdown_grace_ms,
+            "waiting for open connections"
+        );
+    }
+    if tokio::time::timeout(grace, registry.wait_empty())
+        .await
+        .is_err()
+    {
+        tracing::warn!(
+            open = registry.open(),
+            "shutdown grace over; closing the connections left"
+        );
+        let _ = end_grace.send(true);
+        // Each task drops its connection as soon as it is told; the 408 to a half-sent head
+        // is bounded too.
+        let _ = tokio::time::timeout(Duration::from_secs(2), registry.wait_empty()).await;
+    }
+    Ok(())
 }
 
 /// Completes on SIGINT (Ctrl-C) or SIGTERM.
@@ -132,11 +214,13 @@ pub async fn shutdown_signal() {
     }
 }
 
-/// Binds `config.addr` and serves until SIGINT/SIGTERM.
+/// Binds `config.addr` and serves until SIGINT/SIGTERM, with the open-file limit raised to
+/// its hard limit first (each connection is a file).
 pub async fn serve(config: ServeConfig) -> std::io::Result<()> {
+    let fd_limit = fd_limit::raise();
+    tracing::info!(fd_limit, "open-file limit");
     // A bad keys file stops the server before it listens.
     let state = AppState::try_new(config).map_err(std::io::Error::other)?;
     let listener = TcpListener::bind(state.config.addr).await?;
-    tracing::info!(addr = %listener.local_addr()?, workers = state.config.workers(), "gridplan listening");
     run(listener, state, shutdown_signal()).await
 }
