@@ -11,11 +11,15 @@
 mod frame;
 mod generate;
 mod inflate;
+mod layers;
+mod map_data;
 mod parse;
 
 pub use frame::{Frame, FrameError, Origin};
 pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::{inflate, inflate_until};
+pub use layers::{CellSet, GradedCells};
+pub use map_data::{content_id, counts, occupancy, CellCounts, MapData, FREE, OCCUPIED, UNKNOWN};
 pub use parse::{
     parse_cells, parse_movingai, parse_rows, shorten, shorten_to, MapError, MapLimits, QUOTED_CHARS,
 };
@@ -96,16 +100,28 @@ impl Grid {
         }
     }
 
-    /// A grid built from a predicate saying which cells are free.
+    /// A grid built from a predicate saying which cells are free, asked once per cell in row
+    /// order.
+    ///
+    /// Writes the words directly rather than through [`set_free`](Self::set_free), whose index
+    /// arithmetic per cell made loading a 2000 × 2000 robot map several times slower.
     pub fn from_fn(width: u32, height: u32, mut is_free: impl FnMut(u32, u32) -> bool) -> Self {
         let mut grid = Self::blocked(width, height);
+        let column_stride = grid.column_stride();
+        let mut free = 0;
         for y in 0..height {
+            let row = (y as usize + 1) * grid.stride;
             for x in 0..width {
                 if is_free(x, y) {
-                    grid.set_free(x, y, true);
+                    let p = row + x as usize + 1;
+                    let t = (x as usize + 1) * column_stride + y as usize + 1;
+                    grid.bits[p / 64] |= 1 << (p % 64);
+                    grid.columns[t / 64] |= 1 << (t % 64);
+                    free += 1;
                 }
             }
         }
+        grid.free_cells = free;
         grid
     }
 
@@ -290,11 +306,14 @@ impl Grid {
         hasher.update(b"gridplan-grid-v1");
         hasher.update(self.width.to_le_bytes());
         hasher.update(self.height.to_le_bytes());
-        for word in &self.bits {
-            hasher.update(word.to_le_bytes());
-        }
+        hasher.update(self.cell_bytes());
         let digest = hasher.finalize();
         digest[..8].iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The padded cells as bytes (little-endian words), for content ids.
+    pub(crate) fn cell_bytes(&self) -> Vec<u8> {
+        self.bits.iter().flat_map(|w| w.to_le_bytes()).collect()
     }
 
     /// The map as Moving AI `.map` text (`.` free, `@` blocked), LF line endings.
@@ -414,5 +433,15 @@ mod tests {
         assert_ne!(a.content_id(), b.content_id());
         assert_ne!(a.content_id(), c.content_id());
         assert_eq!(a.content_id().len(), 16);
+    }
+
+    /// Ids are what clients keep: the README's demo map has had this one since ids exist, and
+    /// a faster way to build grids must not change it.
+    #[test]
+    fn content_ids_are_stable() {
+        let rows = ["......", ".@@@@.", ".@....", "...@.."];
+        let grid = parse_rows(&rows, &MapLimits::default()).unwrap();
+        assert_eq!(grid.content_id(), "3b5613b87e77f751");
+        assert_eq!(MapData::from_grid(grid).content_id(), "3b5613b87e77f751");
     }
 }

@@ -65,6 +65,11 @@ fn describe_invalid(row: Option<u32>, column: Option<u32>, reason: &str) -> Stri
 }
 
 impl MapError {
+    /// An invalid map whose fault is not at a cell: a key, a header, a byte of an image.
+    pub fn invalid(reason: impl Into<String>) -> Self {
+        Self::header(reason)
+    }
+
     fn at(row: usize, column: Option<usize>, reason: impl Into<String>) -> Self {
         MapError::Invalid {
             row: Some(row as u32),

@@ -5,8 +5,8 @@ use super::error::{ApiError, ErrorBody};
 use super::types::MapJson;
 use super::AppState;
 use crate::exec::run_blocking;
-use crate::grid::{parse_movingai, shorten};
-use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
+use crate::grid::{parse_movingai, shorten, Frame};
+use crate::maps::{persist_upload, remove_durably, Inserted, MapFormat, Removal, StoredMap};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{FromRequestParts, Path, State};
@@ -27,8 +27,9 @@ pub fn router() -> Router<AppState> {
 /// What the service reports about a stored map.
 #[derive(Debug, Serialize, ToSchema)]
 #[schema(example = json!({"id": "3f2a9c0e5b7d1a42", "name": "demo", "width": 5, "height": 3,
-    "free_cells": 13, "blocked_cells": 2, "pinned": false, "memory_bytes": 692,
-    "jump_table_ms": 0.007}))]
+    "free_cells": 12, "blocked_cells": 2, "unknown_cells": 1, "pinned": false,
+    "memory_bytes": 692, "jump_table_ms": 0.007, "format": "nav2",
+    "frame": {"resolution": 0.05, "origin": {"x": 2.0, "y": 3.0, "yaw": 0.0}}}))]
 pub struct MapInfo {
     /// The map id: derived from the content for uploads (the same grid gets the same id on
     /// every replica), the file stem for maps preloaded from `--maps-dir`.
@@ -40,10 +41,13 @@ pub struct MapInfo {
     pub width: u32,
     /// Number of rows.
     pub height: u32,
-    /// Number of free cells.
+    /// Number of free cells (cells with a graded occupancy value 1..99 included).
     pub free_cells: u64,
-    /// Number of blocked cells.
+    /// Number of occupied cells (unknown ones not included).
     pub blocked_cells: u64,
+    /// Number of unknown (never observed) cells: blocked for planning unless a plan asks for
+    /// `allow_unknown`.
+    pub unknown_cells: u64,
     /// Whether the map is preloaded and never evicted from the cache.
     pub pinned: bool,
     /// Bytes the map counts against the cache budget: the grid and its jump table.
@@ -53,24 +57,70 @@ pub struct MapInfo {
     /// online).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub jump_table_ms: Option<f64>,
+    /// The format the map was uploaded (or preloaded) in: `movingai`, `json`, `nav2` or
+    /// `occupancy_grid`. A map uploaded again in another format keeps its first.
+    #[schema(example = "nav2")]
+    pub format: &'static str,
+    /// Where the map lies in the world, when it came with a resolution and an origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameInfo>,
+}
+
+/// A map's frame on the wire.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct FrameInfo {
+    /// Metres per cell.
+    #[schema(example = 0.05)]
+    pub resolution: f64,
+    /// The pose of the lower-left corner of the lower-left cell in the world frame.
+    pub origin: OriginInfo,
+}
+
+/// A frame's origin on the wire: metres and radians.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct OriginInfo {
+    /// World x, metres.
+    pub x: f64,
+    /// World y, metres.
+    pub y: f64,
+    /// Counter-clockwise rotation of the map, radians.
+    pub yaw: f64,
+}
+
+impl From<&Frame> for FrameInfo {
+    fn from(frame: &Frame) -> Self {
+        let origin = frame.origin();
+        Self {
+            resolution: frame.resolution(),
+            origin: OriginInfo {
+                x: origin.x,
+                y: origin.y,
+                yaw: origin.yaw,
+            },
+        }
+    }
 }
 
 impl From<&StoredMap> for MapInfo {
     fn from(map: &StoredMap) -> Self {
         let grid = map.prepared.grid();
+        let unknown_cells = map.prepared.unknown_cells();
         Self {
             id: map.id.clone(),
             name: map.name.clone(),
             width: grid.width(),
             height: grid.height(),
             free_cells: grid.free_cells(),
-            blocked_cells: grid.blocked_cells(),
+            blocked_cells: grid.blocked_cells() - unknown_cells,
+            unknown_cells,
             pinned: map.pinned,
             memory_bytes: map.memory_bytes() as u64,
             jump_table_ms: map
                 .prepared
                 .jump_table_build_time()
                 .map(|t| (t.as_secs_f64() * 1e6).round() / 1e3),
+            format: map.format.name(),
+            frame: map.prepared.frame().map(FrameInfo::from),
         }
     }
 }
@@ -114,15 +164,22 @@ pub async fn create_map(
     // the largest maps, which must not stall an async worker thread.
     let store = state.store.clone();
     let (map, inserted) = run_blocking(move || -> Result<_, ApiError> {
-        let (grid, name) = match kind {
-            BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
+        let (data, name, format) = match kind {
+            BodyKind::Json => {
+                let (data, name) = parse_json::<MapJson>(&body)?.into_map(&limits)?;
+                (data, name, MapFormat::Json)
+            }
             BodyKind::Text => {
                 let text = std::str::from_utf8(&body)
                     .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
-                (parse_movingai(text, &limits)?, None)
+                (
+                    parse_movingai(text, &limits)?.into(),
+                    None,
+                    MapFormat::MovingAi,
+                )
             }
         };
-        let (map, inserted) = store.insert(grid, None, name, false)?;
+        let (map, inserted) = store.insert_map(data, None, name, false, format)?;
         persist_upload(&store, &map, inserted)?;
         Ok((map, inserted))
     })

@@ -281,13 +281,14 @@ async fn resolve_map(
             // Inline maps are parsed for one request and dropped: a smaller limit of their own.
             let mut limits = state.limits();
             limits.max_cells = limits.max_cells.min(state.config.max_inline_cells);
-            let grid = run_blocking(move || map.into_grid(&limits).map(|(grid, _)| grid));
-            let grid = grid.await??;
+            let data = run_blocking(move || map.into_map(&limits).map(|(data, _)| data));
+            let prepared = PreparedMap::plain_data(data.await??);
+            let variant = variant.normalised_for(&prepared);
             if variant.is_base() {
-                return Ok(MapSource::Ready(Arc::new(PreparedMap::plain(grid))));
+                return Ok(MapSource::Ready(Arc::new(prepared)));
             }
             Ok(MapSource::Build(Box::new(move |stop| {
-                variant.build_until(&grid, stop).map(Arc::new)
+                variant.build_until(&prepared, stop).map(Arc::new)
             })))
         }
         _ => Err(ApiError::InvalidRequest(

@@ -1,7 +1,7 @@
 //! Wire types shared by several handlers (and the error body), so that no handler module
 //! imports another: a cell on the wire, a map given as JSON, the stats of a failed search.
 
-use crate::grid::{parse_cells, parse_rows, Cell, Grid, MapError, MapLimits};
+use crate::grid::{parse_cells, parse_rows, Cell, Frame, MapData, MapError, MapLimits, Origin};
 use crate::search::SearchStats;
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
@@ -30,10 +30,12 @@ impl From<Cell> for Point {
     }
 }
 
-/// A map given as JSON: exactly one of `rows` or `cells`.
+/// A map given as JSON: exactly one of `rows` or `cells`, optionally placed in the world by
+/// `resolution` and `origin` (both or neither).
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"rows": ["....@", ".@@..", "....."], "name": "demo"}))]
+#[schema(example = json!({"rows": ["....@", ".@@..", "....."], "name": "demo",
+    "resolution": 0.05, "origin": [2.0, 3.0, 0.0]}))]
 pub struct MapJson {
     /// One string per row, row 0 first: `.` `G` `S` free; `@` `O` `T` `W` `#` blocked.
     pub rows: Option<Vec<String>>,
@@ -41,6 +43,14 @@ pub struct MapJson {
     pub cells: Option<Vec<Vec<u8>>>,
     /// Optional human-readable name, reported back in the metadata.
     pub name: Option<String>,
+    /// Metres per cell (a finite number above 0). Give it with `origin` to place the map in
+    /// the world (the ROS map frame), so that plans may speak metres.
+    #[schema(value_type = Option<f64>, example = 0.05)]
+    pub resolution: Option<serde_json::Value>,
+    /// `[x, y, yaw]`, as in a Nav2 map YAML: the pose of the lower-left corner of the
+    /// lower-left cell (the last row's first cell) in the world, metres and radians.
+    #[schema(value_type = Option<Vec<f64>>, example = json!([2.0, 3.0, 0.0]))]
+    pub origin: Option<serde_json::Value>,
 }
 
 /// Why a [`MapJson`] gives no grid; the error module maps it to `invalid_request` or to the
@@ -56,15 +66,62 @@ pub enum MapJsonError {
 }
 
 impl MapJson {
-    /// Parses the grid, checking the size limit before reading the rows.
-    pub fn into_grid(self, limits: &MapLimits) -> Result<(Grid, Option<String>), MapJsonError> {
+    /// Parses the map (its frame first, then the grid, checking the size limit before reading
+    /// the rows) and returns it with its name.
+    pub fn into_map(self, limits: &MapLimits) -> Result<(MapData, Option<String>), MapJsonError> {
+        let frame = json_frame(self.resolution.as_ref(), self.origin.as_ref())?;
         let grid = match (self.rows, self.cells) {
             (Some(rows), None) => parse_rows(&rows, limits)?,
             (None, Some(cells)) => parse_cells(&cells, limits)?,
             _ => return Err(MapJsonError::NotExactlyOne),
         };
-        Ok((grid, self.name))
+        Ok((MapData::from_grid(grid).with_frame(frame), self.name))
     }
+}
+
+/// The frame of a JSON map's optional `resolution` and `origin`: both or neither, each valid,
+/// else `invalid_map` naming the key at fault.
+fn json_frame(
+    resolution: Option<&serde_json::Value>,
+    origin: Option<&serde_json::Value>,
+) -> Result<Option<Frame>, MapError> {
+    let (resolution, origin) = match (resolution, origin) {
+        (None, None) => return Ok(None),
+        (Some(_), None) => {
+            return Err(MapError::invalid(
+                "`resolution` is given without `origin`: give both or neither",
+            ))
+        }
+        (None, Some(_)) => {
+            return Err(MapError::invalid(
+                "`origin` is given without `resolution`: give both or neither",
+            ))
+        }
+        (Some(r), Some(o)) => (r, o),
+    };
+    let shown = |v: &serde_json::Value| crate::grid::shorten(&v.to_string()).into_owned();
+    let metres = resolution
+        .as_f64()
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .ok_or_else(|| {
+            MapError::invalid(format!(
+                "`resolution` must be a number of metres per cell above 0, got {}",
+                shown(resolution)
+            ))
+        })?;
+    let numbers: Option<Vec<f64>> = origin
+        .as_array()
+        .filter(|a| a.len() == 3)
+        .and_then(|a| a.iter().map(serde_json::Value::as_f64).collect());
+    let Some([x, y, yaw]) = numbers.as_deref().map(|n| [n[0], n[1], n[2]]) else {
+        return Err(MapError::invalid(format!(
+            "`origin` must be three numbers [x, y, yaw], got {}",
+            shown(origin)
+        )));
+    };
+    Frame::new(metres, Origin { x, y, yaw })
+        .map(Some)
+        .map_err(|e| MapError::invalid(e.to_string()))
 }
 
 /// The work done by a search that found no path (`no_path`, `plan_timeout`).

@@ -13,14 +13,16 @@
 //! reading the store never waits on one.
 
 mod durable;
+mod format;
 mod preload;
 mod variant;
 
 pub use durable::{persist_upload, reload, remove_durably, DataDir, Loaded, StorageError};
+pub use format::MapFormat;
 pub use preload::{load_dir, PreloadError};
 pub use variant::{PendingVariant, Resolved, Variant};
 
-use crate::grid::Grid;
+use crate::grid::MapData;
 use crate::search::PreparedMap;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
@@ -34,6 +36,8 @@ pub struct StoredMap {
     pub name: Option<String>,
     /// Whether the map is exempt from eviction.
     pub pinned: bool,
+    /// The format of the upload (or file) that created it.
+    pub format: MapFormat,
     /// The grid with its jump table (for maps within
     /// [`JumpTable::MAX_CELLS`](crate::search::JumpTable::MAX_CELLS) cells and
     /// [`JumpTable::MAX_PADDED_CELLS`](crate::search::JumpTable::MAX_PADDED_CELLS) with their
@@ -253,6 +257,7 @@ impl MapStore {
     pub fn resolve(self: &Arc<Self>, id: &str, variant: Variant) -> Option<Resolved> {
         let mut inner = self.lock();
         let map = inner.touch(id)?;
+        let variant = variant.normalised_for(&map.prepared);
         if variant.is_base() {
             return Some(Resolved::Ready(map.prepared.clone()));
         }
@@ -266,26 +271,39 @@ impl MapStore {
         }))
     }
 
-    /// Stores a grid under its content id (or `id` when given, as for preloaded files).
-    ///
-    /// Storing a grid whose id is already present keeps the stored one and reports
-    /// [`Inserted::Existing`]; that is what makes uploads idempotent.
-    ///
-    /// A new map is prepared here, once, outside the lock (its jump table takes tens of
-    /// milliseconds for a 1024 × 1024 map); the artefacts count against the budget with the
-    /// grid.
+    /// Stores a map given in Moving AI text; see [`insert_map`](Self::insert_map).
     pub fn insert(
         &self,
-        grid: Grid,
+        map: impl Into<MapData>,
         id: Option<String>,
         name: Option<String>,
         pinned: bool,
     ) -> Result<(Arc<StoredMap>, Inserted), StoreError> {
-        let id = id.unwrap_or_else(|| grid.content_id());
+        self.insert_map(map.into(), id, name, pinned, MapFormat::MovingAi)
+    }
+
+    /// Stores a map under its content id (or `id` when given, as for preloaded files),
+    /// remembering the format it came in.
+    ///
+    /// Storing a map whose id is already present keeps the stored one (and its format) and
+    /// reports [`Inserted::Existing`]; that is what makes uploads idempotent.
+    ///
+    /// A new map is prepared here, once, outside the lock (its jump table takes tens of
+    /// milliseconds for a 1024 × 1024 map); the artefacts count against the budget with the
+    /// grid.
+    pub fn insert_map(
+        &self,
+        data: MapData,
+        id: Option<String>,
+        name: Option<String>,
+        pinned: bool,
+        format: MapFormat,
+    ) -> Result<(Arc<StoredMap>, Inserted), StoreError> {
+        let id = id.unwrap_or_else(|| data.content_id());
         if let Some(existing) = self.lock().touch(&id) {
             return Ok((existing, Inserted::Existing));
         }
-        let prepared = PreparedMap::new(grid);
+        let prepared = PreparedMap::from_data(data);
         if let Some(took) = prepared.jump_table_build_time() {
             tracing::info!(map_id = %id, build_ms = took.as_secs_f64() * 1e3, "built jump table");
         }
@@ -298,6 +316,7 @@ impl MapStore {
             id: id.clone(),
             name,
             pinned,
+            format,
             prepared: Arc::new(prepared),
         });
         let needed = map.memory_bytes();
@@ -367,7 +386,7 @@ impl MapStore {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::inflate;
+    use crate::grid::{inflate, Grid};
 
     fn grid(seed: u32) -> Grid {
         Grid::from_fn(64, 64, move |x, y| (x * 31 + y * 17 + seed) % 5 != 0)

@@ -6,7 +6,8 @@
 //! [`JumpTable`] of [`jps`](super::Algorithm::Jps).
 
 use super::jump_table::JumpTable;
-use crate::grid::{Frame, Grid};
+use crate::grid::{CellSet, Frame, GradedCells, Grid, MapData};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// A map ready for planning: the grid and its derived artefacts.
@@ -20,6 +21,12 @@ pub struct PreparedMap {
     jump_table_build: Option<Duration>,
     /// Where the map lies in the world, when it came with a frame: requests in metres need it.
     frame: Option<Frame>,
+    /// The map's unknown cells (blocked in `grid` as stored; a variant that allows unknown
+    /// space has them free there and keeps this layer to say which they are). Shared with the
+    /// map's variants.
+    unknown: Option<Arc<CellSet>>,
+    /// The map's graded occupancy values 1..99, kept for a cost layer; shared likewise.
+    graded: Option<Arc<GradedCells>>,
 }
 
 impl PreparedMap {
@@ -34,7 +41,25 @@ impl PreparedMap {
             jump_table,
             jump_table_build,
             frame: None,
+            unknown: None,
+            graded: None,
         }
+    }
+
+    /// A whole map (grid, layers, frame) with every artefact built, as [`new`](Self::new).
+    pub fn from_data(map: MapData) -> Self {
+        let (grid, unknown, graded, frame) = map.into_parts();
+        Self::new(grid)
+            .with_frame(frame)
+            .with_layers(unknown.map(Arc::new), graded.map(Arc::new))
+    }
+
+    /// A whole map with nothing derived, as [`plain`](Self::plain).
+    pub fn plain_data(map: MapData) -> Self {
+        let (grid, unknown, graded, frame) = map.into_parts();
+        Self::plain(grid)
+            .with_frame(frame)
+            .with_layers(unknown.map(Arc::new), graded.map(Arc::new))
     }
 
     /// The grid with nothing derived: for one-shot plans, where building the artefacts would
@@ -45,6 +70,8 @@ impl PreparedMap {
             jump_table: None,
             jump_table_build: None,
             frame: None,
+            unknown: None,
+            graded: None,
         }
     }
 
@@ -57,6 +84,33 @@ impl PreparedMap {
     /// The map's frame, when it has one.
     pub fn frame(&self) -> Option<&Frame> {
         self.frame.as_ref()
+    }
+
+    /// The same map with the unknown and graded layers given (shared, e.g. by a variant with
+    /// its base map).
+    pub fn with_layers(
+        mut self,
+        unknown: Option<Arc<CellSet>>,
+        graded: Option<Arc<GradedCells>>,
+    ) -> Self {
+        self.unknown = unknown.filter(|u| !u.is_empty());
+        self.graded = graded.filter(|g| !g.is_empty());
+        self
+    }
+
+    /// The unknown cells, when the map has any.
+    pub fn unknown(&self) -> Option<&Arc<CellSet>> {
+        self.unknown.as_ref()
+    }
+
+    /// Number of unknown cells.
+    pub fn unknown_cells(&self) -> u64 {
+        self.unknown.as_ref().map_or(0, |u| u.len())
+    }
+
+    /// The graded values, when the map has any.
+    pub fn graded(&self) -> Option<&Arc<GradedCells>> {
+        self.graded.as_ref()
     }
 
     /// The occupancy grid.
@@ -76,11 +130,15 @@ impl PreparedMap {
         self.jump_table_build
     }
 
-    /// Bytes held: the grid and every artefact, for a cache's memory budget.
+    /// Bytes held: the grid, its layers and every artefact, for a cache's memory budget. A
+    /// variant counts the layers it shares with its base map again: an overestimate, which is
+    /// the safe side of a budget.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>() - std::mem::size_of::<Grid>()
             + self.grid.memory_bytes()
             + self.jump_table.as_ref().map_or(0, JumpTable::memory_bytes)
+            + self.unknown.as_ref().map_or(0, |u| u.memory_bytes())
+            + self.graded.as_ref().map_or(0, |g| g.memory_bytes())
     }
 }
 
