@@ -111,6 +111,16 @@ impl MapData {
         self.frame.as_ref()
     }
 
+    /// The map's parts, borrowed.
+    pub fn parts(&self) -> MapParts<'_> {
+        MapParts {
+            grid: &self.grid,
+            unknown: self.unknown.as_ref(),
+            graded: self.graded.as_ref(),
+            frame: self.frame.as_ref(),
+        }
+    }
+
     /// The map's parts, for a planner's prepared map.
     pub fn into_parts(self) -> (Grid, Option<CellSet>, Option<GradedCells>, Option<Frame>) {
         (self.grid, self.unknown, self.graded, self.frame)
@@ -131,6 +141,54 @@ impl MapData {
             self.graded.as_ref(),
             self.frame.as_ref(),
         )
+    }
+}
+
+/// A map's parts, borrowed from a [`MapData`] or from a prepared map that keeps them apart:
+/// what identifying, exporting and storing a map read.
+#[derive(Debug, Clone, Copy)]
+pub struct MapParts<'a> {
+    /// The free/blocked grid (unknown cells blocked).
+    pub grid: &'a Grid,
+    /// The unknown cells, if any.
+    pub unknown: Option<&'a CellSet>,
+    /// The graded values, if any.
+    pub graded: Option<&'a GradedCells>,
+    /// The frame, if any.
+    pub frame: Option<&'a Frame>,
+}
+
+impl<'a> From<&'a Grid> for MapParts<'a> {
+    fn from(grid: &'a Grid) -> Self {
+        MapParts {
+            grid,
+            unknown: None,
+            graded: None,
+            frame: None,
+        }
+    }
+}
+
+impl MapParts<'_> {
+    /// The Nav2 occupancy value of a cell: −1, 0, 1..99 or 100.
+    pub fn occupancy(&self, cell: Cell) -> i8 {
+        occupancy(self.grid, self.unknown, self.graded, cell)
+    }
+
+    /// Cells per state.
+    pub fn counts(&self) -> CellCounts {
+        counts(self.grid, self.unknown, self.graded)
+    }
+
+    /// The content id, as [`MapData::content_id`].
+    pub fn content_id(&self) -> String {
+        content_id(self.grid, self.unknown, self.graded, self.frame)
+    }
+
+    /// Whether the map is plain free/occupied cells without a frame: what a Moving AI `.map`
+    /// file holds exactly.
+    pub fn is_plain(&self) -> bool {
+        self.unknown.is_none() && self.graded.is_none() && self.frame.is_none()
     }
 }
 

@@ -13,13 +13,21 @@ mod generate;
 mod inflate;
 mod layers;
 mod map_data;
+mod nav2;
+mod nav2_export;
+mod nav2_yaml;
 mod parse;
 
 pub use frame::{Frame, FrameError, Origin};
 pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::{inflate, inflate_until};
 pub use layers::{CellSet, GradedCells};
-pub use map_data::{content_id, counts, occupancy, CellCounts, MapData, FREE, OCCUPIED, UNKNOWN};
+pub use map_data::{
+    content_id, counts, occupancy, CellCounts, MapData, MapParts, FREE, OCCUPIED, UNKNOWN,
+};
+pub use nav2::load_nav2;
+pub use nav2_export::{export_image, export_pixels, export_yaml, ExportMode, ImageKind};
+pub use nav2_yaml::{parse_map_yaml, MapYaml, Nav2Mode};
 pub use parse::{
     parse_cells, parse_movingai, parse_rows, shorten, shorten_to, MapError, MapLimits, QUOTED_CHARS,
 };

@@ -104,7 +104,8 @@ impl Default for MapLimits {
 }
 
 impl MapLimits {
-    fn check(&self, width: u64, height: u64) -> Result<(u32, u32), MapError> {
+    /// The size as `u32`s, or why it is refused: zero, or over the limit.
+    pub(crate) fn check(&self, width: u64, height: u64) -> Result<(u32, u32), MapError> {
         if width == 0 || height == 0 {
             return Err(MapError::header(format!(
                 "map has zero size ({width} x {height})"

@@ -1,9 +1,19 @@
 //! Durable maps: the `--data-dir` folder that keeps uploads across restarts.
 //!
-//! The folder holds one `<id>.map` per upload (Moving AI text, so any tool can read it) and,
-//! for a named upload, a sidecar `<id>.name` holding the name as UTF-8. The map file is the
-//! record; the sidecar is optional (a lost sidecar loses a label, never a map), which is why the
-//! `.map` files stay plain Moving AI rather than gaining a header the parser would not accept.
+//! The folder holds one record per upload, in a format any tool can read and that re-reads
+//! exactly (the id is checked against the content at start-up):
+//!
+//! - `<id>.map`, Moving AI text, for a map of free and occupied cells without a frame (every
+//!   upload before robot maps, whose files still load);
+//! - `<id>.yaml` + `<id>.pgm`, a Nav2 bundle in `raw` mode (each pixel the occupancy value,
+//!   unknown 255), for a map with a frame, unknown cells or graded values: Nav2's own
+//!   map_server loads it, and every value survives. The image is written first and the YAML,
+//!   the record, last; an image without its YAML is a crash's leftover and is skipped.
+//!
+//! Beside the record, optional sidecars: `<id>.name` holds the name given at upload (UTF-8),
+//! `<id>.format` the upload's format when it is not the record's own (`movingai` for `.map`,
+//! `nav2` for `.yaml`). A lost sidecar loses a label, never a map, which is why the records stay
+//! plain files rather than gaining headers their readers would not accept.
 //!
 //! Every write goes to a temporary file in the same folder, is flushed (`sync_all`), renamed
 //! into place and followed by an fsync of the folder, so a SIGKILL or a crash at any point leaves
@@ -15,17 +25,24 @@
 //! disk and comes back at the next start-up (or at once when it is uploaded again); it is not
 //! reloaded on a cache miss. Only a delete removes it from the folder.
 
-use super::{Inserted, MapStore, StoreError, StoredMap};
-use crate::grid::{parse_movingai, Grid, MapLimits};
+use super::{load_nav2_file, Inserted, MapFormat, MapStore, StoreError, StoredMap};
+use crate::grid::{export_image, export_yaml, parse_movingai, ExportMode, ImageKind};
+use crate::grid::{MapData, MapLimits, MapParts};
 use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// The extension of a durable map file.
+/// The extension of a durable Moving AI map file.
 const MAP_EXT: &str = "map";
+/// The extension of a durable Nav2 bundle's YAML, the record of a robot map.
+const YAML_EXT: &str = "yaml";
+/// The extension of a durable Nav2 bundle's image.
+const IMAGE_EXT: &str = "pgm";
 /// The extension of a map's name sidecar.
 const NAME_EXT: &str = "name";
+/// The extension of a map's format sidecar.
+const FORMAT_EXT: &str = "format";
 /// The extension of a write in progress.
 const TEMP_EXT: &str = "tmp";
 /// Longest id accepted as a file stem; content ids are 16 hex digits.
@@ -43,12 +60,14 @@ pub struct StorageError(#[source] pub io::Error);
 /// A map read back from the folder.
 #[derive(Debug)]
 pub struct Loaded {
-    /// The grid.
-    pub grid: Grid,
+    /// The map.
+    pub map: MapData,
     /// Its content id, checked against the file name.
     pub id: String,
     /// The name given at upload, if any.
     pub name: Option<String>,
+    /// The format it was uploaded in.
+    pub format: MapFormat,
 }
 
 /// The `--data-dir` folder.
@@ -74,12 +93,19 @@ impl DataDir {
 
     /// Whether map `id` is on disk.
     pub fn contains(&self, id: &str) -> bool {
-        is_valid_id(id) && self.file(id, MAP_EXT).is_file()
+        is_valid_id(id) && (self.file(id, MAP_EXT).is_file() || self.file(id, YAML_EXT).is_file())
     }
 
-    /// Writes map `id` (and its name) atomically and durably. Blocking: call it off the async
-    /// threads.
-    pub fn save(&self, grid: &Grid, id: &str, name: Option<&str>) -> io::Result<()> {
+    /// Writes map `id` (and its name and format) atomically and durably. Blocking: call it off
+    /// the async threads.
+    pub fn save<'a>(
+        &self,
+        map: impl Into<MapParts<'a>>,
+        id: &str,
+        name: Option<&str>,
+        format: MapFormat,
+    ) -> io::Result<()> {
+        let map = map.into();
         if !is_valid_id(id) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
@@ -87,19 +113,40 @@ impl DataDir {
             ));
         }
         fs::create_dir_all(&self.dir)?;
-        // The map first: a crash before the sidecar loses the name, never the map.
-        self.write_atomic(&self.file(id, MAP_EXT), |f| {
-            f.write_all(grid.to_movingai().as_bytes())
-        })?;
-        match name {
-            Some(name) => {
-                self.write_atomic(&self.file(id, NAME_EXT), |f| f.write_all(name.as_bytes()))?
-            }
-            None => {
-                remove_if_present(&self.file(id, NAME_EXT))?;
-            }
-        }
+        // The record first: a crash before a sidecar loses a label, never the map.
+        let own_format = if map.is_plain() {
+            self.write_atomic(&self.file(id, MAP_EXT), |f| {
+                f.write_all(map.grid.to_movingai().as_bytes())
+            })?;
+            MapFormat::MovingAi
+        } else {
+            // Every map with layers came with a frame (Nav2 bundles and OccupancyGrids have
+            // one; the text formats have no unknown cells); a bundle cannot be written without.
+            let Some(frame) = map.frame else {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    "a map with unknown or graded cells but no frame cannot be stored",
+                ));
+            };
+            let image = export_image(&map, ExportMode::Raw, ImageKind::Pgm);
+            self.write_atomic(&self.file(id, IMAGE_EXT), |f| f.write_all(&image))?;
+            let image_name = format!("{id}.{IMAGE_EXT}");
+            let yaml = export_yaml(frame, &image_name, ExportMode::Raw);
+            self.write_atomic(&self.file(id, YAML_EXT), |f| f.write_all(yaml.as_bytes()))?;
+            MapFormat::Nav2
+        };
+        self.write_sidecar(id, NAME_EXT, name)?;
+        let format = (format != own_format).then(|| format.name());
+        self.write_sidecar(id, FORMAT_EXT, format)?;
         sync_dir(&self.dir)
+    }
+
+    /// Writes the sidecar `<id>.<ext>` holding `text`, or removes it for `None`.
+    fn write_sidecar(&self, id: &str, ext: &str, text: Option<&str>) -> io::Result<()> {
+        match text {
+            Some(text) => self.write_atomic(&self.file(id, ext), |f| f.write_all(text.as_bytes())),
+            None => remove_if_present(&self.file(id, ext)).map(|_| ()),
+        }
     }
 
     /// Removes map `id` from disk; `Ok(false)` if it was not there. Blocking.
@@ -107,8 +154,12 @@ impl DataDir {
         if !is_valid_id(id) {
             return Ok(false);
         }
-        let removed = remove_if_present(&self.file(id, MAP_EXT))?;
-        remove_if_present(&self.file(id, NAME_EXT))?;
+        // The records first, so that a crash midway leaves no record without its parts.
+        let mut removed = remove_if_present(&self.file(id, MAP_EXT))?;
+        removed |= remove_if_present(&self.file(id, YAML_EXT))?;
+        for ext in [IMAGE_EXT, NAME_EXT, FORMAT_EXT] {
+            remove_if_present(&self.file(id, ext))?;
+        }
         if removed {
             sync_dir(&self.dir)?;
         }
@@ -170,17 +221,17 @@ impl DataDir {
                 }
                 continue;
             }
-            if ext == NAME_EXT {
-                if !self.file(stem, MAP_EXT).exists() {
-                    tracing::warn!(file = %shown, "skipped a name file without its map");
+            if ext == NAME_EXT || ext == FORMAT_EXT || ext == IMAGE_EXT {
+                if !self.contains(stem) {
+                    tracing::warn!(file = %shown, "skipped a file without its map");
                 }
                 continue;
             }
-            if ext != MAP_EXT || !path.is_file() {
+            if !(ext == MAP_EXT || ext == YAML_EXT) || !path.is_file() {
                 tracing::error!(file = %shown, "skipped a file that is not a durable map");
                 continue;
             }
-            match self.load_one(&path, stem, limits) {
+            match self.load_one(&path, stem, ext, limits) {
                 Ok(map) => loaded.push(map),
                 Err(reason) => tracing::error!(file = %shown, %reason, "skipped a durable map"),
             }
@@ -188,31 +239,60 @@ impl DataDir {
         Ok(loaded)
     }
 
-    fn load_one(&self, path: &Path, stem: &str, limits: &MapLimits) -> Result<Loaded, String> {
+    fn load_one(
+        &self,
+        path: &Path,
+        stem: &str,
+        ext: &str,
+        limits: &MapLimits,
+    ) -> Result<Loaded, String> {
         if !is_valid_id(stem) {
             return Err("the file name is not a map id".into());
         }
-        let text = fs::read_to_string(path).map_err(|e| e.to_string())?;
-        let grid = parse_movingai(&text, limits).map_err(|e| e.to_string())?;
-        let id = grid.content_id();
+        let (map, own_format) = if ext == YAML_EXT {
+            let map = load_nav2_file(path, limits).map_err(|e| e.to_string())?;
+            (map, MapFormat::Nav2)
+        } else {
+            let text = fs::read_to_string(path).map_err(|e| e.to_string())?;
+            let grid = parse_movingai(&text, limits).map_err(|e| e.to_string())?;
+            (MapData::from_grid(grid), MapFormat::MovingAi)
+        };
+        let id = map.content_id();
         if id != stem {
             return Err(format!("the content's id is {id}, not the file's name"));
         }
-        let name = match fs::read(self.file(stem, NAME_EXT)) {
+        let format = match self.read_sidecar(&id, FORMAT_EXT) {
+            None => own_format,
+            Some(name) => MapFormat::from_name(&name).unwrap_or_else(|| {
+                tracing::error!(map_id = %id, format = %crate::grid::shorten(&name), "unknown format in the map's format file");
+                own_format
+            }),
+        };
+        let name = self.read_sidecar(&id, NAME_EXT);
+        Ok(Loaded {
+            map,
+            id,
+            name,
+            format,
+        })
+    }
+
+    /// The text of sidecar `<id>.<ext>`, or `None` (logged unless simply absent).
+    fn read_sidecar(&self, id: &str, ext: &str) -> Option<String> {
+        match fs::read(self.file(id, ext)) {
             Ok(bytes) => match String::from_utf8(bytes) {
-                Ok(name) => Some(name),
+                Ok(text) => Some(text),
                 Err(_) => {
-                    tracing::error!(map_id = %id, "the map's name file is not UTF-8; loaded unnamed");
+                    tracing::error!(map_id = %id, ext, "the map's sidecar file is not UTF-8; ignored");
                     None
                 }
             },
             Err(e) if e.kind() == io::ErrorKind::NotFound => None,
             Err(e) => {
-                tracing::error!(map_id = %id, error = %e, "cannot read the map's name file; loaded unnamed");
+                tracing::error!(map_id = %id, ext, error = %e, "cannot read the map's sidecar file; ignored");
                 None
             }
-        };
-        Ok(Loaded { grid, id, name })
+        }
     }
 }
 
@@ -248,7 +328,7 @@ pub fn persist_upload(
     if dir.contains(&map.id) {
         return Ok(());
     }
-    dir.save(map.prepared.grid(), &map.id, map.name.as_deref())
+    dir.save(map.prepared.parts(), &map.id, map.name.as_deref(), map.format)
         .map_err(|e| {
             tracing::error!(map_id = %map.id, dir = %dir.path().display(), error = %e, "cannot save the map durably");
             if inserted == Inserted::Created {
@@ -280,8 +360,14 @@ pub async fn remove_durably(store: &MapStore, id: &str) -> Result<bool, StorageE
 /// Blocking: it builds each map's jump table.
 pub fn reload(store: &MapStore, dir: &DataDir, limits: &MapLimits) -> io::Result<usize> {
     let mut count = 0;
-    for Loaded { grid, id, name } in dir.load_all(limits)? {
-        match store.insert(grid, Some(id.clone()), name, false) {
+    for Loaded {
+        map,
+        id,
+        name,
+        format,
+    } in dir.load_all(limits)?
+    {
+        match store.insert_map(map, Some(id.clone()), name, false, format) {
             Ok(_) => {
                 tracing::info!(map_id = %id, "reloaded durable map");
                 count += 1;

@@ -1,6 +1,7 @@
 //! Unit tests of the data folder: round trips, atomic writes, the skip rules.
 
 use super::*;
+use crate::grid::Grid;
 
 /// A fresh folder under the system temp dir, removed when dropped.
 struct Folder(PathBuf);
@@ -45,18 +46,24 @@ fn saved_maps_load_back_with_their_names() {
     let folder = Folder::new("roundtrip");
     let dir = DataDir::new(folder.0.clone());
     let (a, b) = (grid(1), grid(2));
-    dir.save(&a, &a.content_id(), Some("warehouse, level 2"))
+    dir.save(
+        &a,
+        &a.content_id(),
+        Some("warehouse, level 2"),
+        MapFormat::MovingAi,
+    )
+    .unwrap();
+    dir.save(&b, &b.content_id(), None, MapFormat::MovingAi)
         .unwrap();
-    dir.save(&b, &b.content_id(), None).unwrap();
     assert!(dir.contains(&a.content_id()));
     let mut loaded = dir.load_all(&limits()).unwrap();
     loaded.sort_by(|x, y| x.name.cmp(&y.name));
     assert_eq!(loaded.len(), 2);
     assert_eq!(loaded[0].name, None);
-    assert_eq!(loaded[0].grid, b);
+    assert_eq!(loaded[0].map.grid(), &b);
     assert_eq!(loaded[0].id, b.content_id());
     assert_eq!(loaded[1].name.as_deref(), Some("warehouse, level 2"));
-    assert_eq!(loaded[1].grid, a);
+    assert_eq!(loaded[1].map.grid(), &a);
     // The map file is plain Moving AI text.
     let text = fs::read_to_string(folder.0.join(format!("{}.map", a.content_id()))).unwrap();
     assert_eq!(text, a.to_movingai());
@@ -67,14 +74,17 @@ fn a_removed_map_does_not_come_back() {
     let folder = Folder::new("remove");
     let dir = DataDir::new(folder.0.clone());
     let a = grid(1);
-    dir.save(&a, &a.content_id(), Some("gone")).unwrap();
+    dir.save(&a, &a.content_id(), Some("gone"), MapFormat::MovingAi)
+        .unwrap();
     assert!(dir.remove(&a.content_id()).unwrap());
     assert!(!dir.remove(&a.content_id()).unwrap(), "already gone");
     assert!(dir.load_all(&limits()).unwrap().is_empty());
     assert!(folder.files().is_empty(), "the name file goes too");
     // Ids that are not file names are never looked up on disk.
     assert!(!dir.remove("../etc").unwrap());
-    assert!(dir.save(&a, "../escape", None).is_err());
+    assert!(dir
+        .save(&a, "../escape", None, MapFormat::MovingAi)
+        .is_err());
 }
 
 #[test]
@@ -83,7 +93,7 @@ fn a_failed_write_never_replaces_the_good_file() {
     let dir = DataDir::new(folder.0.clone());
     let a = grid(1);
     let id = a.content_id();
-    dir.save(&a, &id, None).unwrap();
+    dir.save(&a, &id, None, MapFormat::MovingAi).unwrap();
     let path = folder.0.join(format!("{id}.map"));
     let good = fs::read(&path).unwrap();
     // A write that dies halfway, as a full disk or a crash would leave it.
@@ -101,7 +111,9 @@ fn a_failed_write_never_replaces_the_good_file() {
     // A rename that fails (the target is a folder) leaves no temp file either.
     let blocked = folder.0.join("0000000000000000.map");
     fs::create_dir_all(blocked.join("inside")).unwrap();
-    assert!(dir.save(&a, "0000000000000000", None).is_err());
+    assert!(dir
+        .save(&a, "0000000000000000", None, MapFormat::MovingAi)
+        .is_err());
     assert_eq!(folder.files().len(), 2, "{:?}", folder.files());
 }
 
@@ -110,7 +122,8 @@ fn untrusted_files_are_skipped_and_stale_temp_files_removed() {
     let folder = Folder::new("skip");
     let dir = DataDir::new(folder.0.clone());
     let good = grid(1);
-    dir.save(&good, &good.content_id(), None).unwrap();
+    dir.save(&good, &good.content_id(), None, MapFormat::MovingAi)
+        .unwrap();
     let other = grid(2);
     let write = |name: &str, text: &str| fs::write(folder.0.join(name), text).unwrap();
     write("0123456789abcdef.map", "not a map at all");
@@ -160,4 +173,68 @@ fn a_failed_save_takes_a_new_upload_back_out_of_the_cache() {
     );
     let back = reloaded.get(&map.id).expect("reloaded");
     assert!(!back.pinned, "reloaded maps are ordinary uploads");
+}
+
+fn robot_map() -> MapData {
+    let frame = crate::grid::Frame::new(
+        0.05,
+        crate::grid::Origin {
+            x: -10.0,
+            y: 0.1 + 0.2,
+            yaw: 1.0,
+        },
+    )
+    .unwrap();
+    MapData::from_occupancy(4, 3, &[0, 100, -1, 42, 1, 99, 0, 100, -1, -1, 0, 0])
+        .with_frame(Some(frame))
+}
+
+#[test]
+fn robot_maps_are_kept_as_raw_nav2_bundles_with_every_value() {
+    let folder = Folder::new("robot");
+    let dir = DataDir::new(folder.0.clone());
+    let map = robot_map();
+    let id = map.content_id();
+    dir.save(map.parts(), &id, Some("lab"), MapFormat::OccupancyGrid)
+        .unwrap();
+    assert_eq!(
+        folder.files(),
+        [".format", ".name", ".pgm", ".yaml"].map(|ext| format!("{id}{ext}"))
+    );
+    let yaml = fs::read_to_string(folder.0.join(format!("{id}.yaml"))).unwrap();
+    assert!(yaml.contains("mode: raw") && yaml.contains(&format!("image: {id}.pgm")));
+    let loaded = dir.load_all(&limits()).unwrap();
+    assert_eq!(loaded.len(), 1);
+    assert_eq!(
+        loaded[0].map, map,
+        "cells, unknown cells, graded values and frame"
+    );
+    assert_eq!(loaded[0].id, id);
+    assert_eq!(loaded[0].name.as_deref(), Some("lab"));
+    assert_eq!(loaded[0].format, MapFormat::OccupancyGrid);
+    // A plain map uploaded as JSON keeps its format in a sidecar; as Nav2, a bundle needs none.
+    let plain = grid(3);
+    dir.save(&plain, &plain.content_id(), None, MapFormat::Json)
+        .unwrap();
+    let nav2 = MapData::from_occupancy(2, 1, &[0, -1]).with_frame(map.frame().copied());
+    dir.save(nav2.parts(), &nav2.content_id(), None, MapFormat::Nav2)
+        .unwrap();
+    assert!(!folder
+        .0
+        .join(format!("{}.format", nav2.content_id()))
+        .exists());
+    let formats: Vec<_> = dir
+        .load_all(&limits())
+        .unwrap()
+        .into_iter()
+        .map(|l| (l.id, l.format))
+        .collect();
+    assert!(formats.contains(&(plain.content_id(), MapFormat::Json)));
+    assert!(formats.contains(&(nav2.content_id(), MapFormat::Nav2)));
+    // Removing takes every file; an image left without its YAML (a crash between the two
+    // writes) is skipped.
+    assert!(dir.remove(&id).unwrap());
+    assert!(!folder.files().iter().any(|f| f.starts_with(&id)));
+    fs::write(folder.0.join(format!("{id}.pgm")), b"P5\n1 1\n255\n\0").unwrap();
+    assert_eq!(dir.load_all(&limits()).unwrap().len(), 2);
 }

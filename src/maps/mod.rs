@@ -12,11 +12,13 @@
 //! plan clones the `Arc` and lets go, so eviction or deletion cannot break a plan in flight, and
 //! reading the store never waits on one.
 
+mod bundle_file;
 mod durable;
 mod format;
 mod preload;
 mod variant;
 
+pub use bundle_file::{load_nav2_file, BundleFileError};
 pub use durable::{persist_upload, reload, remove_durably, DataDir, Loaded, StorageError};
 pub use format::MapFormat;
 pub use preload::{load_dir, PreloadError};

@@ -6,7 +6,7 @@
 //! [`JumpTable`] of [`jps`](super::Algorithm::Jps).
 
 use super::jump_table::JumpTable;
-use crate::grid::{CellSet, Frame, GradedCells, Grid, MapData};
+use crate::grid::{CellSet, Frame, GradedCells, Grid, MapData, MapParts};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -111,6 +111,16 @@ impl PreparedMap {
     /// The graded values, when the map has any.
     pub fn graded(&self) -> Option<&Arc<GradedCells>> {
         self.graded.as_ref()
+    }
+
+    /// The grid, its layers and its frame, borrowed: for exporting or storing the map.
+    pub fn parts(&self) -> MapParts<'_> {
+        MapParts {
+            grid: &self.grid,
+            unknown: self.unknown.as_deref(),
+            graded: self.graded.as_deref(),
+            frame: self.frame.as_ref(),
+        }
     }
 
     /// The occupancy grid.
