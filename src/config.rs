@@ -85,7 +85,8 @@ pub struct ServeConfig {
     /// Address to listen on.
     #[arg(long, env = "GRIDPLAN_ADDR", default_value = DEFAULT_ADDR)]
     pub addr: SocketAddr,
-    /// Folder whose `*.map` files are loaded at start-up, each served under its file stem.
+    /// Folder whose `*.map` files and `*.yaml` Nav2 map bundles (image beside the YAML, as
+    /// Nav2 finds it) are loaded at start-up, each served under its file stem.
     #[arg(long, env = "GRIDPLAN_MAPS_DIR", default_value = "maps")]
     pub maps_dir: PathBuf,
     /// Searches that may run at once (default: the number of CPUs).

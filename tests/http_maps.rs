@@ -250,7 +250,8 @@ async fn oversized_maps_are_413_decided_from_the_header() {
 #[tokio::test]
 async fn unsupported_content_types_are_415() {
     let api = Api::default_config();
-    for content_type in ["image/png", "application/xml", "multipart/form-data"] {
+    // (multipart/form-data is a map format since robot maps: a Nav2 bundle's parts.)
+    for content_type in ["image/png", "application/xml", "application/x-yaml"] {
         let r = api
             .post("/maps", Some(content_type), map_text(&demo(), "\n"))
             .await;

@@ -101,3 +101,92 @@ fn every_map_has_the_readmes_cell_counts() {
         assert_eq!(map.counts(), expected, "{yaml}");
     }
 }
+
+/// Component labels of the free cells (4-connected, which 8-connected search can only join
+/// further), row-major; `u32::MAX` for blocked cells.
+fn components(grid: &gridplan::grid::Grid) -> Vec<u32> {
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    let mut label = vec![u32::MAX; w * h];
+    let mut next = 0;
+    for start in 0..w * h {
+        let cell = Cell::new((start % w) as u32, (start / w) as u32);
+        if label[start] != u32::MAX || !grid.is_free(cell) {
+            continue;
+        }
+        let mut stack = vec![start];
+        label[start] = next;
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            let around = [
+                (x.wrapping_sub(1), y),
+                (x + 1, y),
+                (x, y.wrapping_sub(1)),
+                (x, y + 1),
+            ];
+            for (nx, ny) in around {
+                if nx < w
+                    && ny < h
+                    && label[ny * w + nx] == u32::MAX
+                    && grid.is_free(Cell::new(nx as u32, ny as u32))
+                {
+                    label[ny * w + nx] = next;
+                    stack.push(ny * w + nx);
+                }
+            }
+        }
+        next += 1;
+    }
+    label
+}
+
+#[test]
+fn allow_unknown_plans_through_unmapped_space_on_tb3_sandbox() {
+    use gridplan::maps::Variant;
+    use gridplan::search::{plan, PlanError, PreparedMap, Query, Scratch, Stop};
+    let base = PreparedMap::from_data(load("tb3_sandbox.yaml"));
+    let open = Variant {
+        allow_unknown: true,
+        ..Variant::BASE
+    }
+    .build(&base);
+    // A free cell, and a cell that only unknown space connects to it: free in another
+    // component of the map as mapped if there is one, else unknown itself.
+    let (mapped, opened) = (components(base.grid()), components(open.grid()));
+    let w = base.grid().width() as usize;
+    let cell = |i: usize| Cell::new((i % w) as u32, (i / w) as u32);
+    let mut first_in: std::collections::HashMap<u32, usize> = Default::default();
+    let mut pair = None;
+    for i in (0..mapped.len()).filter(|&i| mapped[i] != u32::MAX) {
+        let first = *first_in.entry(opened[i]).or_insert(i);
+        if mapped[first] != mapped[i] {
+            pair = Some((first, i));
+            break;
+        }
+    }
+    let (start, goal) = pair.unwrap_or_else(|| {
+        let unknown = base.unknown().unwrap();
+        let goal = (0..opened.len())
+            .find(|&i| unknown.contains(cell(i)) && first_in.contains_key(&opened[i]))
+            .expect("some unknown cell borders the mapped free space");
+        (first_in[&opened[goal]], goal)
+    });
+    let query = Query::new(cell(start), cell(goal));
+    let mut scratch = Scratch::default();
+    let closed = plan(&base, &query, &mut scratch, &Stop::never());
+    assert!(
+        matches!(
+            closed,
+            Err(PlanError::NoPath(_) | PlanError::GoalBlocked(_))
+        ),
+        "{closed:?}"
+    );
+    let path = plan(&open, &query, &mut scratch, &Stop::never())
+        .expect("a path through unknown space")
+        .path;
+    let unknown = base.unknown().expect("the sandbox is mostly unknown");
+    assert!(
+        path.iter().any(|c| unknown.contains(*c)),
+        "it crosses unknown cells"
+    );
+    assert!(path.iter().all(|c| open.grid().is_free(*c)));
+}

@@ -250,10 +250,33 @@ pub fn content_id(
     }
     if let Some(frame) = frame {
         hasher.update(b"frame");
-        hasher.update(frame.id_bytes());
+        hasher.update(frame_id_bytes(frame));
     }
     let digest = hasher.finalize();
     digest[..8].iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Steps of the yaw in a content id: 10⁻¹² rad, about a nanometre of arc at a kilometre.
+const YAW_STEPS_PER_RADIAN: f64 = 1e12;
+
+/// The frame as a content id sees it, so that one map gets one id whichever form it came in:
+///
+/// - the resolution at `f32` precision: an `OccupancyGrid`'s `info.resolution` is a `float32`,
+///   so a 0.05 m map that passed through ROS says 0.05000000074505806;
+/// - the yaw rounded to 10⁻¹² rad: an `OccupancyGrid` gives a quaternion, and the yaw computed
+///   back from it may differ from the YAML's number in the last bit (0.1 comes back as
+///   0.09999999999999999);
+/// - x and y exact (every form gives them as decimal numbers, parsed exactly).
+fn frame_id_bytes(frame: &Frame) -> [u8; 28] {
+    let origin = frame.origin();
+    // + 0.0 turns a −0 from rounding into 0.
+    let yaw = (origin.yaw * YAW_STEPS_PER_RADIAN).round() + 0.0;
+    let mut out = [0; 28];
+    out[..4].copy_from_slice(&(frame.resolution() as f32).to_le_bytes());
+    out[4..12].copy_from_slice(&origin.x.to_le_bytes());
+    out[12..20].copy_from_slice(&origin.y.to_le_bytes());
+    out[20..].copy_from_slice(&yaw.to_le_bytes());
+    out
 }
 
 #[cfg(test)]
@@ -327,5 +350,24 @@ mod tests {
         // The unknown cell is blocked in the grid, as the occupied one is: only the layer
         // tells the two maps apart.
         assert_eq!(unknown.grid(), plain.grid());
+    }
+
+    #[test]
+    fn a_frame_that_passed_through_ros_keeps_its_id() {
+        let map = MapData::from_occupancy(2, 1, &[0, -1]);
+        let with = |resolution: f64, yaw: f64| {
+            let origin = Origin {
+                x: 2.0,
+                y: 3.0,
+                yaw,
+            };
+            map.clone()
+                .with_frame(Some(Frame::new(resolution, origin).unwrap()))
+                .content_id()
+        };
+        assert_eq!(with(0.05, 0.1), with(0.05_f32 as f64, 0.09999999999999999));
+        assert_eq!(with(0.05, 0.0), with(0.05, -1e-17));
+        assert_ne!(with(0.05, 0.1), with(0.05, 0.1 + 1e-9));
+        assert_ne!(with(0.05, 0.1), with(0.0501, 0.1));
     }
 }

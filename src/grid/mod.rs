@@ -17,6 +17,7 @@ mod nav2;
 mod nav2_export;
 mod nav2_yaml;
 mod parse;
+mod ros_grid;
 
 pub use frame::{Frame, FrameError, Origin};
 pub use generate::{random_map, warehouse_map, SampleMap};
@@ -31,6 +32,7 @@ pub use nav2_yaml::{parse_map_yaml, MapYaml, Nav2Mode};
 pub use parse::{
     parse_cells, parse_movingai, parse_rows, shorten, shorten_to, MapError, MapLimits, QUOTED_CHARS,
 };
+pub use ros_grid::{from_ros_grid, quaternion_yaw, DEFAULT_LETHAL_THRESHOLD};
 
 use sha2::{Digest, Sha256};
 

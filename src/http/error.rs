@@ -76,6 +76,9 @@ pub enum ApiError {
     /// for a query no planner honours.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// 422 `no_frame`: metres (`"frame": "world"`, `robot_radius`) on a map without a frame.
+    #[error("{0}")]
+    NoFrame(String),
     /// 503 `overloaded`.
     #[error("all planners are busy; retry shortly")]
     Overloaded,
@@ -171,6 +174,7 @@ impl ApiError {
             ApiError::Store(StoreError::CacheFull { .. }) => {
                 (S::INSUFFICIENT_STORAGE, "cache_full")
             }
+            ApiError::NoFrame(_) => (S::UNPROCESSABLE_ENTITY, "no_frame"),
             ApiError::Plan(e) => match e {
                 PlanError::StartOutOfBounds { .. } => {
                     (S::UNPROCESSABLE_ENTITY, "start_out_of_bounds")

@@ -1,17 +1,18 @@
 //! `/maps`: upload, list, inspect and delete maps.
 
-use super::body::{parse_json, read_body};
+use super::body::read_body;
 use super::error::{ApiError, ErrorBody};
-use super::types::MapJson;
+use super::map_forms::{BundleParts, MapUploadJson};
+use super::map_upload::read_upload;
 use super::AppState;
 use crate::exec::run_blocking;
-use crate::grid::{parse_movingai, shorten, Frame};
-use crate::maps::{persist_upload, remove_durably, Inserted, MapFormat, Removal, StoredMap};
+use crate::grid::{shorten, Frame};
+use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{FromRequestParts, Path, State};
 use axum::http::request::Parts;
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{HeaderMap, StatusCode};
 use axum::routing::get;
 use axum::{Json, Router};
 use serde::Serialize;
@@ -134,22 +135,33 @@ pub struct MapList {
 
 /// Upload a map.
 ///
-/// `text/plain`: a Moving AI `.map` file. `application/json`: a [`MapJson`]. Without a
-/// content type (or with curl's default form type) the body is read as JSON when it starts
-/// with `{`, else as `.map` text. The id is derived from the content, so uploading the same
-/// grid again — here or on another replica — answers 200 with the same id.
+/// - `text/plain`: a Moving AI `.map` file.
+/// - `application/json`: a grid (`rows` or `cells`, optionally with `resolution` and `origin`),
+///   a Nav2 bundle `{"yaml", "image_base64"}`, or a `nav_msgs/OccupancyGrid` (`info`, `data`
+///   lower-left first; −1 unknown, at or above `lethal_threshold` (default 100) occupied, 1..99
+///   kept as graded values), told apart by their keys.
+/// - `multipart/form-data`: a Nav2 bundle as the parts `yaml` (the map YAML) and `image` (PGM,
+///   PNG or BMP; the YAML's `image:` name is then only informative), and optionally `name`.
+///
+/// Nav2 bundles are read exactly as `nav2_map_server` reads them (modes `trinary`, `scale`,
+/// `raw`; `negate`; both thresholds; alpha below 255 = unknown; the image's top row is the
+/// map's top). Without a content type (or with curl's default form type) the body is read as
+/// JSON when it starts with `{`, else as `.map` text. The id is derived from the content —
+/// cells, unknown cells, graded values and frame — so the same map uploaded again, in any form
+/// or on another replica, answers 200 with the same id. A refused upload stores nothing.
 #[utoipa::path(post, path = "/maps", tag = "maps",
     request_body(content(
-        (MapJson = "application/json"),
+        (MapUploadJson = "application/json"),
+        (BundleParts = "multipart/form-data"),
         (String = "text/plain", example = "type octile\nheight 2\nwidth 3\nmap\n..@\n...\n")
     )),
     responses(
         (status = 201, description = "Map stored", body = MapInfo),
         (status = 200, description = "The same map was already stored", body = MapInfo),
-        (status = 400, description = "`invalid_request`: malformed JSON", body = ErrorBody),
-        (status = 413, description = "`map_too_large` (over `--max-map-cells`) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
+        (status = 400, description = "`invalid_request`: malformed JSON or multipart, a JSON body with the keys of no map form or of two", body = ErrorBody),
+        (status = 413, description = "`map_too_large` (over `--max-map-cells`, decided from a header or an image header before the cells are read) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
         (status = 415, description = "`unsupported_media_type`", body = ErrorBody),
-        (status = 422, description = "`invalid_map`, with the row and column that are wrong", body = ErrorBody),
+        (status = 422, description = "`invalid_map`, naming what is wrong: the row and column of a bad cell; the YAML key (YAML that does not parse, a missing or invalid `resolution`, `origin`, `occupied_thresh`, `free_thresh` or `negate`, an unknown `mode`); an image that does not decode or is empty; a missing multipart part; OccupancyGrid `data` of the wrong length or with a value outside −1..100", body = ErrorBody),
         (status = 507, description = "`cache_full`: the map does not fit the cache budget; `storage_failed`: it could not be written to `--data-dir` (nothing was stored)", body = ErrorBody),
     ))]
 pub async fn create_map(
@@ -159,26 +171,13 @@ pub async fn create_map(
 ) -> Result<(StatusCode, Json<MapInfo>), ApiError> {
     let body = read_body(body, state.config.max_body_bytes)?;
     let limits = state.limits();
-    let kind = body_kind(&headers, &body)?;
-    // Parsing and building the jump table take O(cells): up to a few hundred milliseconds for
-    // the largest maps, which must not stall an async worker thread.
+    let upload = read_upload(&headers, body).await?;
+    // Parsing, decoding and building the jump table take O(cells): up to a few hundred
+    // milliseconds for the largest maps, which must not stall an async worker thread. Nothing
+    // is stored unless the whole map is valid.
     let store = state.store.clone();
     let (map, inserted) = run_blocking(move || -> Result<_, ApiError> {
-        let (data, name, format) = match kind {
-            BodyKind::Json => {
-                let (data, name) = parse_json::<MapJson>(&body)?.into_map(&limits)?;
-                (data, name, MapFormat::Json)
-            }
-            BodyKind::Text => {
-                let text = std::str::from_utf8(&body)
-                    .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
-                (
-                    parse_movingai(text, &limits)?.into(),
-                    None,
-                    MapFormat::MovingAi,
-                )
-            }
-        };
+        let (data, name, format) = upload.into_map(&limits)?;
         let (map, inserted) = store.insert_map(data, None, name, false, format)?;
         persist_upload(&store, &map, inserted)?;
         Ok((map, inserted))
@@ -189,41 +188,8 @@ pub async fn create_map(
         Inserted::Existing => StatusCode::OK,
     };
     let grid = map.prepared.grid();
-    tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), ?inserted, "map uploaded");
+    tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), format = map.format.name(), ?inserted, "map uploaded");
     Ok((status, Json(MapInfo::from(&*map))))
-}
-
-enum BodyKind {
-    Json,
-    Text,
-}
-
-fn body_kind(headers: &HeaderMap, body: &[u8]) -> Result<BodyKind, ApiError> {
-    let content_type = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("")
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase();
-    match content_type.as_str() {
-        "application/json" => Ok(BodyKind::Json),
-        "text/plain" => Ok(BodyKind::Text),
-        "" | "application/x-www-form-urlencoded" | "application/octet-stream" => {
-            let first = body.iter().find(|b| !b.is_ascii_whitespace());
-            Ok(if first == Some(&b'{') {
-                BodyKind::Json
-            } else {
-                BodyKind::Text
-            })
-        }
-        other => Err(ApiError::UnsupportedMediaType(format!(
-            "content type {:?} is not a map format; use text/plain (.map) or application/json",
-            shorten(other)
-        ))),
-    }
 }
 
 /// List stored maps.

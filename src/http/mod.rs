@@ -8,6 +8,9 @@ mod body;
 pub mod error;
 mod health;
 pub mod limits;
+pub mod map_export;
+pub mod map_forms;
+mod map_upload;
 pub mod maps;
 pub mod metrics;
 pub mod openapi;
@@ -148,6 +151,7 @@ pub fn router(state: AppState) -> AppService {
     let cors = cors_layer(&state.config.cors_origin);
     let routes = Router::new()
         .merge(maps::router())
+        .merge(map_export::router())
         .merge(plan::router())
         .merge(health::router())
         .route("/metrics", get(metrics::metrics))

@@ -3,7 +3,7 @@
 //! `openapi/openapi.json` is the committed copy; `tests/openapi.rs` fails when it drifts.
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
-use super::{error, health, limits, maps, metrics, plan, types};
+use super::{error, health, limits, map_export, map_forms, maps, metrics, plan, types};
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
@@ -19,11 +19,13 @@ use utoipa::{Modify, OpenApi};
     ),
     paths(
         maps::create_map, maps::list_maps, maps::get_map, maps::delete_map,
+        map_export::get_map_image, map_export::get_map_yaml,
         plan::create_plan,
         health::healthz, health::readyz, metrics::metrics,
     ),
     components(schemas(
-        types::MapJson, maps::MapInfo, maps::MapList,
+        types::MapJson, map_forms::MapUploadJson, map_forms::BundleJson, map_forms::BundleParts,
+        map_forms::OccupancyGridJson, maps::MapInfo, maps::FrameInfo, maps::MapList,
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
     )),

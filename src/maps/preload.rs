@@ -1,7 +1,7 @@
-//! Loading the `*.map` files of a folder at start-up.
+//! Loading the `*.map` files and `*.yaml` Nav2 bundles of a folder at start-up.
 
-use super::MapStore;
-use crate::grid::{parse_movingai, MapLimits};
+use super::{load_nav2_file, BundleFileError, MapFormat, MapStore};
+use crate::grid::{parse_movingai, MapData, MapLimits};
 use std::path::{Path, PathBuf};
 
 /// Why the preload failed; the server refuses to start rather than serve a partial set.
@@ -23,9 +23,25 @@ pub enum PreloadError {
         /// What is wrong.
         source: crate::grid::MapError,
     },
+    /// A Nav2 bundle (its YAML or its image) cannot be read or is not a valid map.
+    #[error(transparent)]
+    Bundle(#[from] BundleFileError),
+    /// Two files would serve the same id (`depot.map` and `depot.yaml`).
+    #[error("{first} and {second} would both be served as map {id:?}")]
+    DuplicateId {
+        /// The id.
+        id: String,
+        /// The file loaded first.
+        first: PathBuf,
+        /// The other file.
+        second: PathBuf,
+    },
 }
 
-/// Loads every `*.map` file of `dir` into `store`, pinned, under its file stem. Returns the ids.
+/// Loads every `*.map` file and every `*.yaml` Nav2 bundle of `dir` into `store`, pinned,
+/// under its file stem (a bundle's image is found relative to its YAML, as Nav2 finds it).
+/// Returns the ids. Any file that is not a valid map fails the whole load, so that the server
+/// refuses to start rather than serve a partial set.
 ///
 /// A missing folder loads nothing (the service can run on uploads alone).
 pub fn load_dir(
@@ -44,23 +60,41 @@ pub fn load_dir(
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(io(dir))?
         .filter_map(|entry| entry.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "map"))
+        .filter(|p| p.extension().is_some_and(|e| e == "map" || e == "yaml"))
         .collect();
     files.sort();
+    let mut seen: std::collections::HashMap<String, PathBuf> = Default::default();
     let mut ids = Vec::new();
     for path in files {
-        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-        let grid = parse_movingai(&text, limits).map_err(|source| PreloadError::Map {
-            path: path.clone(),
-            source,
-        })?;
-        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let stem = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        if let Some(first) = seen.get(&stem) {
+            return Err(PreloadError::DuplicateId {
+                id: stem,
+                first: first.clone(),
+                second: path,
+            });
+        }
+        seen.insert(stem.clone(), path.clone());
+        let (data, format) = if path.extension().is_some_and(|e| e == "yaml") {
+            (load_nav2_file(&path, limits)?, MapFormat::Nav2)
+        } else {
+            let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+            let grid = parse_movingai(&text, limits).map_err(|source| PreloadError::Map {
+                path: path.clone(),
+                source,
+            })?;
+            (MapData::from_grid(grid), MapFormat::MovingAi)
+        };
         // Pinned maps bypass the budget, so inserting one cannot fail.
         let (map, _) = store
-            .insert(grid, Some(stem.clone()), None, true)
+            .insert_map(data, Some(stem.clone()), None, true, format)
             .expect("pinned inserts always fit");
         let grid = map.prepared.grid();
-        tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), "preloaded map");
+        tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), format = format.name(), "preloaded map");
         ids.push(stem);
     }
     Ok(ids)

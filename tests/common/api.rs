@@ -50,6 +50,17 @@ impl Reply {
         self.json()
     }
 
+    /// Asserts the status and returns the body as text.
+    pub fn ok_text(&self, status: u16) -> String {
+        assert_eq!(
+            self.status.as_u16(),
+            status,
+            "unexpected status; body: {}",
+            String::from_utf8_lossy(&self.body)
+        );
+        self.text()
+    }
+
     /// Asserts an error answer: status, JSON content type and the standard body shape.
     pub fn error(&self, status: u16, code: &str) -> Value {
         assert_eq!(

@@ -10,7 +10,8 @@
 //! - [`movingai`]: the Moving AI maps and scenarios in `../shared/movingai/` and the list of the
 //!   13 maps; the benchmark compiles this one file too;
 //! - [`check`]: the move-by-move path checker and the plain reference Dijkstra;
-//! - [`planner`]: the tests' one door to the core planner.
+//! - [`planner`]: the tests' one door to the core planner;
+//! - [`robot`]: robot-map uploads (Nav2 bundles as multipart and JSON, the shared robot maps).
 //!
 //! Each test binary uses a different subset, hence the `dead_code` and `unused_imports`
 //! allowances.
@@ -21,6 +22,7 @@ pub mod check;
 pub mod maps;
 pub mod movingai;
 pub mod planner;
+pub mod robot;
 pub mod socket;
 pub mod wire;
 
@@ -28,5 +30,6 @@ pub use api::*;
 pub use check::*;
 pub use maps::*;
 pub use planner::*;
+pub use robot::*;
 pub use socket::*;
 pub use wire::*;

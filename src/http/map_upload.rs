@@ -1,0 +1,216 @@
+//! Reading a `POST /maps` body in any of its forms into a [`MapData`]: Moving AI text, the JSON
+//! `rows`/`cells` map, a Nav2 bundle (multipart or JSON with base64) and an `OccupancyGrid`.
+//!
+//! The multipart body is split on the async side (it is only copying); everything that costs
+//! O(cells) — decoding, parsing, building the grid — runs in [`Upload::into_map`] on the blocking
+//! threads.
+
+use super::body::parse_json;
+use super::error::ApiError;
+use super::map_forms::{BundleJson, OccupancyGridJson};
+use super::types::MapJson;
+use crate::grid::MapLimits;
+use crate::grid::{load_nav2, parse_map_yaml, parse_movingai, shorten, MapData, MapError};
+use crate::maps::MapFormat;
+use axum::body::{Body, Bytes};
+use axum::extract::{FromRequest, Multipart};
+use axum::http::{header, HeaderMap, Request};
+use serde::de::IgnoredAny;
+use std::collections::HashMap;
+
+/// A body, told apart by its content type (and, for JSON, by its keys later).
+pub enum Upload {
+    /// Moving AI `.map` text.
+    Text(Bytes),
+    /// Some JSON map form.
+    Json(Bytes),
+    /// The parts of a multipart Nav2 bundle.
+    Bundle {
+        /// The map YAML.
+        yaml: String,
+        /// The image file.
+        image: Bytes,
+        /// The optional `name` part.
+        name: Option<String>,
+    },
+}
+
+/// The media types `POST /maps` reads, for the 415 message.
+const ACCEPTED: &str = "text/plain (a Moving AI .map), application/json (rows or cells, a Nav2 \
+    bundle as {\"yaml\", \"image_base64\"}, or an OccupancyGrid) or multipart/form-data (parts \
+    `yaml` and `image`)";
+
+/// Tells the body's form from its content type; a multipart body is split into its parts.
+pub async fn read_upload(headers: &HeaderMap, body: Bytes) -> Result<Upload, ApiError> {
+    let content_type = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    let media_type = content_type
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    match media_type.as_str() {
+        "application/json" => Ok(Upload::Json(body)),
+        "text/plain" => Ok(Upload::Text(body)),
+        "multipart/form-data" => read_multipart(content_type, body).await,
+        // curl's default form type, or none at all: sniff, as before robot maps.
+        "" | "application/x-www-form-urlencoded" | "application/octet-stream" => {
+            let first = body.iter().find(|b| !b.is_ascii_whitespace());
+            Ok(if first == Some(&b'{') {
+                Upload::Json(body)
+            } else {
+                Upload::Text(body)
+            })
+        }
+        other => Err(ApiError::UnsupportedMediaType(format!(
+            "content type {:?} is not a map format; use {ACCEPTED}",
+            shorten(other)
+        ))),
+    }
+}
+
+/// The `yaml`, `image` and optional `name` parts of a multipart body. A missing, repeated or
+/// unknown part is `invalid_map`; a body that is not multipart at all is `invalid_request`.
+async fn read_multipart(content_type: &str, body: Bytes) -> Result<Upload, ApiError> {
+    let request = Request::builder()
+        .header(header::CONTENT_TYPE, content_type)
+        .body(Body::from(body))
+        .map_err(|e| ApiError::InvalidRequest(format!("invalid multipart request: {e}")))?;
+    let mut multipart = Multipart::from_request(request, &())
+        .await
+        .map_err(|e| ApiError::InvalidRequest(shorten(&e.body_text()).into_owned()))?;
+    let malformed = |e: axum::extract::multipart::MultipartError| {
+        ApiError::InvalidRequest(format!(
+            "the multipart body is malformed: {}",
+            shorten(&e.body_text())
+        ))
+    };
+    let (mut yaml, mut image, mut name) = (None, None, None);
+    while let Some(field) = multipart.next_field().await.map_err(malformed)? {
+        let part = field.name().unwrap_or("").to_string();
+        let slot = match part.as_str() {
+            "yaml" => &mut yaml,
+            "image" => &mut image,
+            "name" => &mut name,
+            other => {
+                return Err(MapError::invalid(format!(
+                    "unexpected multipart part {:?}: a Nav2 bundle has the parts `yaml` and \
+                     `image` (and an optional `name`)",
+                    shorten(other)
+                ))
+                .into())
+            }
+        };
+        if slot.is_some() {
+            return Err(
+                MapError::invalid(format!("the multipart part `{part}` is given twice")).into(),
+            );
+        }
+        *slot = Some(field.bytes().await.map_err(malformed)?);
+    }
+    let text = |part: &str, bytes: Bytes| {
+        String::from_utf8(bytes.to_vec())
+            .map_err(|_| MapError::invalid(format!("the multipart part `{part}` is not UTF-8")))
+    };
+    let (Some(yaml), Some(image)) = (yaml, image) else {
+        return Err(MapError::invalid(
+            "a multipart Nav2 bundle needs the parts `yaml` (the map YAML) and `image` (the image file)",
+        )
+        .into());
+    };
+    Ok(Upload::Bundle {
+        yaml: text("yaml", yaml)?,
+        image,
+        name: name.map(|n| text("name", n)).transpose()?,
+    })
+}
+
+/// Which JSON form a body's keys say it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum JsonForm {
+    Grid,
+    Bundle,
+    OccupancyGrid,
+}
+
+impl JsonForm {
+    /// The keys that mark each form.
+    const MARKS: [(JsonForm, &'static [&'static str]); 3] = [
+        (JsonForm::Grid, &["rows", "cells"]),
+        (JsonForm::Bundle, &["yaml", "image_base64"]),
+        (JsonForm::OccupancyGrid, &["info", "data"]),
+    ];
+
+    fn describe(self) -> &'static str {
+        match self {
+            JsonForm::Grid => "a grid (`rows` or `cells`)",
+            JsonForm::Bundle => "a Nav2 bundle (`yaml`, `image_base64`)",
+            JsonForm::OccupancyGrid => "an OccupancyGrid (`info`, `data`)",
+        }
+    }
+}
+
+/// The form of a JSON map, from its top-level keys alone (the values are skipped, not built).
+fn json_form(body: &[u8]) -> Result<JsonForm, ApiError> {
+    let keys: HashMap<String, IgnoredAny> = parse_json(body)?;
+    let forms: Vec<JsonForm> = JsonForm::MARKS
+        .iter()
+        .filter(|(_, marks)| marks.iter().any(|k| keys.contains_key(*k)))
+        .map(|(form, _)| *form)
+        .collect();
+    match forms.as_slice() {
+        [form] => Ok(*form),
+        [] => Err(ApiError::InvalidRequest(
+            "the JSON body is not a map: give `rows` or `cells`, a Nav2 bundle's `yaml` and \
+             `image_base64`, or an OccupancyGrid's `info` and `data`"
+                .into(),
+        )),
+        [a, b, ..] => Err(ApiError::InvalidRequest(format!(
+            "the JSON body mixes the keys of {} and {}; send one map form",
+            a.describe(),
+            b.describe()
+        ))),
+    }
+}
+
+impl Upload {
+    /// Parses the map: O(cells), so call it off the async threads. Returns the map, its name
+    /// and its format.
+    pub fn into_map(
+        self,
+        limits: &MapLimits,
+    ) -> Result<(MapData, Option<String>, MapFormat), ApiError> {
+        match self {
+            Upload::Text(body) => {
+                let text = std::str::from_utf8(&body)
+                    .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
+                Ok((
+                    parse_movingai(text, limits)?.into(),
+                    None,
+                    MapFormat::MovingAi,
+                ))
+            }
+            Upload::Bundle { yaml, image, name } => {
+                let yaml = parse_map_yaml(&yaml)?;
+                Ok((load_nav2(&yaml, &image, limits)?, name, MapFormat::Nav2))
+            }
+            Upload::Json(body) => match json_form(&body)? {
+                JsonForm::Grid => {
+                    let (map, name) = parse_json::<MapJson>(&body)?.into_map(limits)?;
+                    Ok((map, name, MapFormat::Json))
+                }
+                JsonForm::Bundle => {
+                    let (map, name) = parse_json::<BundleJson>(&body)?.into_map(limits)?;
+                    Ok((map, name, MapFormat::Nav2))
+                }
+                JsonForm::OccupancyGrid => {
+                    let (map, name) = parse_json::<OccupancyGridJson>(&body)?.into_map(limits)?;
+                    Ok((map, name, MapFormat::OccupancyGrid))
+                }
+            },
+        }
+    }
+}
