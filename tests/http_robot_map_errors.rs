@@ -233,6 +233,26 @@ async fn a_multipart_upload_needs_its_two_parts_and_no_others() {
 }
 
 #[tokio::test]
+async fn multipart_bodies_keep_to_the_body_limit_not_a_smaller_one() {
+    let yaml = robot_text("testmap.yaml");
+    // 1500 x 1500 occupied pixels: 2.25 MB, over axum's own 2 MB multipart default.
+    let mut pgm = b"P5\n1500 1500\n255\n".to_vec();
+    pgm.resize(pgm.len() + 1500 * 1500, 0);
+    let api = Api::default_config();
+    let info = api.post_bundle(&yaml, &pgm).await.ok(201);
+    assert_eq!(info["blocked_cells"], 1500 * 1500);
+    let tight = Api::new(ServeConfig {
+        max_body_bytes: 1000,
+        ..ServeConfig::default()
+    });
+    tight
+        .post_bundle(&yaml, &pgm)
+        .await
+        .error(413, "payload_too_large");
+    assert_eq!(tight.state.store.usage().0, 0);
+}
+
+#[tokio::test]
 async fn occupancy_grid_faults_name_the_value_at_fault() {
     let api = Api::default_config();
     let grid = |width: u64, height: u64, data: serde_json::Value| {

@@ -190,3 +190,75 @@ fn allow_unknown_plans_through_unmapped_space_on_tb3_sandbox() {
     );
     assert!(path.iter().all(|c| open.grid().is_free(*c)));
 }
+
+/// A bundle of `image` under a YAML with the given mode, negation and thresholds.
+fn crafted(image: &[u8], mode: &str, negate: &str, occupied: f64, free: f64) -> MapData {
+    let yaml = format!(
+        "image: x\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: {negate}\n\
+         occupied_thresh: {occupied}\nfree_thresh: {free}\nmode: {mode}\n"
+    );
+    let yaml = parse_map_yaml(&yaml).unwrap();
+    load_nav2(&yaml, image, &MapLimits::default()).unwrap()
+}
+
+#[test]
+fn raw_mode_reads_grey_levels_as_values() {
+    // An ASCII PGM (P2): 0..100 are values, anything else unknown.
+    let pgm = b"P2\n# raw occupancy\n6 1\n255\n0 1 42 100 101 255\n";
+    let map = crafted(pgm, "raw", "0", 0.65, 0.25);
+    assert_eq!(values(&map), [0, 1, 42, 100, -1, -1]);
+    // Negation and thresholds do not apply in raw mode.
+    assert_eq!(values(&crafted(pgm, "raw", "1", 0.9, 0.1)), values(&map));
+    assert_eq!(map.counts().graded, 2);
+}
+
+#[test]
+fn scale_mode_grades_the_levels_between_the_thresholds() {
+    // p = 1 − v/255: 255 → 0 (free), 0 → 1 (occupied), 128 → 0.498, 200 → 0.216.
+    let pgm = b"P2\n5 1\n255\n255 0 128 200 230\n";
+    let map = crafted(pgm, "scale", "0", 0.65, 0.196);
+    // (0.498 − 0.196) / 0.454 · 100 = 66.5 → 67; (0.216 − 0.196) / 0.454 · 100 = 4.3 → 4;
+    // p = 0.098 ≤ 0.196 → free.
+    assert_eq!(values(&map), [0, 100, 67, 4, 0]);
+    let trinary = crafted(pgm, "trinary", "0", 0.65, 0.196);
+    assert_eq!(values(&trinary), [0, 100, -1, -1, 0]);
+    // Negated: p = v/255, white is occupied.
+    let negated = crafted(pgm, "trinary", "true", 0.65, 0.196);
+    assert_eq!(values(&negated), [100, 0, -1, 100, 100]);
+}
+
+#[test]
+fn sixteen_bit_grey_and_alpha_images_read_as_nav2_reads_them() {
+    // A 16-bit binary PGM: 65535 is white, 0 black, 257·205 Nav2's unknown grey.
+    let mut pgm = b"P5\n3 1\n65535\n".to_vec();
+    for v in [65535u16, 0, 257 * 205] {
+        pgm.extend_from_slice(&v.to_be_bytes());
+    }
+    assert_eq!(
+        values(&crafted(&pgm, "trinary", "0", 0.65, 0.196)),
+        [0, 100, -1]
+    );
+    // Grey with alpha, 8 and 16 bits: a pixel not fully opaque is unknown.
+    let encode = |image: image::DynamicImage| {
+        let mut out = std::io::Cursor::new(Vec::new());
+        image.write_to(&mut out, image::ImageFormat::Png).unwrap();
+        out.into_inner()
+    };
+    let la8 = image::GrayAlphaImage::from_raw(3, 1, vec![255, 255, 0, 255, 255, 254]).unwrap();
+    let png = encode(image::DynamicImage::ImageLumaA8(la8));
+    assert_eq!(
+        values(&crafted(&png, "trinary", "0", 0.65, 0.196)),
+        [0, 100, -1]
+    );
+    let la16: image::ImageBuffer<image::LumaA<u16>, Vec<u16>> =
+        image::ImageBuffer::from_raw(2, 1, vec![65535, 65535, 0, 65534]).unwrap();
+    let png = encode(image::DynamicImage::ImageLumaA16(la16));
+    assert_eq!(values(&crafted(&png, "trinary", "0", 0.65, 0.196)), [0, -1]);
+    // RGB turns grey by luma: pure green (149) is p = 0.416 (unknown), pure blue (29) p = 0.886.
+    let rgb = image::RgbImage::from_raw(2, 1, vec![0, 255, 0, 0, 0, 255]).unwrap();
+    let png = encode(image::DynamicImage::ImageRgb8(rgb));
+    assert_eq!(
+        values(&crafted(&png, "trinary", "0", 0.65, 0.196)),
+        [-1, 100]
+    );
+}

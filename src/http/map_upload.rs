@@ -5,16 +5,17 @@
 //! O(cells) — decoding, parsing, building the grid — runs in [`Upload::into_map`] on the blocking
 //! threads.
 
-use super::body::parse_json;
+use super::body::{parse_json, read_body};
 use super::error::ApiError;
 use super::map_forms::{BundleJson, OccupancyGridJson};
 use super::types::MapJson;
 use crate::grid::MapLimits;
 use crate::grid::{load_nav2, parse_map_yaml, parse_movingai, shorten, MapData, MapError};
 use crate::maps::MapFormat;
-use axum::body::{Body, Bytes};
-use axum::extract::{FromRequest, Multipart};
-use axum::http::{header, HeaderMap, Request};
+use axum::body::Bytes;
+use axum::extract::multipart::MultipartError;
+use axum::extract::{FromRequest, Multipart, Request};
+use axum::http::{header, StatusCode};
 use serde::de::IgnoredAny;
 use std::collections::HashMap;
 
@@ -40,9 +41,12 @@ const ACCEPTED: &str = "text/plain (a Moving AI .map), application/json (rows or
     bundle as {\"yaml\", \"image_base64\"}, or an OccupancyGrid) or multipart/form-data (parts \
     `yaml` and `image`)";
 
-/// Tells the body's form from its content type; a multipart body is split into its parts.
-pub async fn read_upload(headers: &HeaderMap, body: Bytes) -> Result<Upload, ApiError> {
-    let content_type = headers
+/// Reads the request's body and tells its form from its content type; a multipart body is
+/// split into its parts. Both readers keep to `--max-body-bytes` (413 `payload_too_large`): the
+/// router's body limit travels with the request.
+pub async fn read_upload(request: Request, limit: usize) -> Result<Upload, ApiError> {
+    let content_type = request
+        .headers()
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
         .unwrap_or("");
@@ -52,10 +56,13 @@ pub async fn read_upload(headers: &HeaderMap, body: Bytes) -> Result<Upload, Api
         .unwrap_or("")
         .trim()
         .to_ascii_lowercase();
+    if media_type == "multipart/form-data" {
+        return read_multipart(request, limit).await;
+    }
+    let body = read_body(Bytes::from_request(request, &()).await, limit)?;
     match media_type.as_str() {
         "application/json" => Ok(Upload::Json(body)),
         "text/plain" => Ok(Upload::Text(body)),
-        "multipart/form-data" => read_multipart(content_type, body).await,
         // curl's default form type, or none at all: sniff, as before robot maps.
         "" | "application/x-www-form-urlencoded" | "application/octet-stream" => {
             let first = body.iter().find(|b| !b.is_ascii_whitespace());
@@ -74,19 +81,19 @@ pub async fn read_upload(headers: &HeaderMap, body: Bytes) -> Result<Upload, Api
 
 /// The `yaml`, `image` and optional `name` parts of a multipart body. A missing, repeated or
 /// unknown part is `invalid_map`; a body that is not multipart at all is `invalid_request`.
-async fn read_multipart(content_type: &str, body: Bytes) -> Result<Upload, ApiError> {
-    let request = Request::builder()
-        .header(header::CONTENT_TYPE, content_type)
-        .body(Body::from(body))
-        .map_err(|e| ApiError::InvalidRequest(format!("invalid multipart request: {e}")))?;
+async fn read_multipart(request: Request, limit: usize) -> Result<Upload, ApiError> {
     let mut multipart = Multipart::from_request(request, &())
         .await
         .map_err(|e| ApiError::InvalidRequest(shorten(&e.body_text()).into_owned()))?;
-    let malformed = |e: axum::extract::multipart::MultipartError| {
-        ApiError::InvalidRequest(format!(
-            "the multipart body is malformed: {}",
-            shorten(&e.body_text())
-        ))
+    let malformed = |e: MultipartError| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::PayloadTooLarge(limit)
+        } else {
+            ApiError::InvalidRequest(format!(
+                "the multipart body is malformed: {}",
+                shorten(&e.body_text())
+            ))
+        }
     };
     let (mut yaml, mut image, mut name) = (None, None, None);
     while let Some(field) = multipart.next_field().await.map_err(malformed)? {
@@ -117,7 +124,8 @@ async fn read_multipart(content_type: &str, body: Bytes) -> Result<Upload, ApiEr
     };
     let (Some(yaml), Some(image)) = (yaml, image) else {
         return Err(MapError::invalid(
-            "a multipart Nav2 bundle needs the parts `yaml` (the map YAML) and `image` (the image file)",
+            "a multipart Nav2 bundle needs the parts `yaml` (the map YAML) and `image` (the \
+             image file)",
         )
         .into());
     };

@@ -1,6 +1,5 @@
 //! `/maps`: upload, list, inspect and delete maps.
 
-use super::body::read_body;
 use super::error::{ApiError, ErrorBody};
 use super::map_forms::{BundleParts, MapUploadJson};
 use super::map_upload::read_upload;
@@ -8,11 +7,9 @@ use super::AppState;
 use crate::exec::run_blocking;
 use crate::grid::{shorten, Frame};
 use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
-use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
-use axum::extract::{FromRequestParts, Path, State};
+use axum::extract::{FromRequestParts, Path, Request, State};
 use axum::http::request::Parts;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::routing::get;
 use axum::{Json, Router};
 use serde::Serialize;
@@ -166,12 +163,10 @@ pub struct MapList {
     ))]
 pub async fn create_map(
     State(state): State<AppState>,
-    headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
+    request: Request,
 ) -> Result<(StatusCode, Json<MapInfo>), ApiError> {
-    let body = read_body(body, state.config.max_body_bytes)?;
     let limits = state.limits();
-    let upload = read_upload(&headers, body).await?;
+    let upload = read_upload(request, state.config.max_body_bytes).await?;
     // Parsing, decoding and building the jump table take O(cells): up to a few hundred
     // milliseconds for the largest maps, which must not stall an async worker thread. Nothing
     // is stored unless the whole map is valid.
