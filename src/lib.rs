@@ -5,8 +5,10 @@
 //!
 //! # Layout
 //! The core — `grid`, `search`, `path` — is pure Rust: no HTTP, no async runtime, no serde.
-//! - [`grid`]: the ground floor: the map model (a padded bitset), its parsers, obstacle
-//!   inflation and the sample-map generators. It imports nothing else of the crate.
+//! - [`grid`]: the ground floor: the map model (a padded bitset, and [`grid::MapData`] with
+//!   the unknown and graded layers and the frame), its parsers (Moving AI, Nav2 bundles,
+//!   `OccupancyGrid` data), the Nav2 export, obstacle inflation and the sample-map generators.
+//!   It imports nothing else of the crate.
 //! - [`search`]: the planners (A*, Dijkstra, JPS, the paper's improved A*); every option and its
 //!   wire name (`options`), [`search::Query`] and its validation, [`search::PreparedMap`] (a
 //!   grid and what is derived from it once, such as the jump table), reusable scratch memory
@@ -15,7 +17,8 @@
 //! - [`draw`]: SVG pictures of a plan, in the style of the paper's figures.
 //! - [`scen`]: Moving AI scenario files and the conformance / benchmark runner.
 //! - [`maps`]: the map store, a byte-bounded LRU cache of prepared maps and of their variants
-//!   (inflated copies); [`maps::MapStore::resolve`] answers a plan's lookup under one lock.
+//!   (inflated copies, unknown space opened); [`maps::MapStore::resolve`] answers a plan's
+//!   lookup under one lock; the preload and the `--data-dir` records.
 //! - [`exec`]: work off the async runtime: the planning pool (which also builds a plan's
 //!   inflated map under its deadline), and `run_blocking` for the other CPU-heavy jobs
 //!   (parsing, the preload).
@@ -30,7 +33,7 @@
 //! Where the next things go: a new planner is a file of [`search`] named after it, a variant
 //! of [`search::Algorithm`] with its name in `search::options` and its rules in
 //! [`search::Query::validate`]; a new map format is a parser in [`grid`] returning a
-//! [`grid::Grid`], called by the upload handler and the preload; a new endpoint is a module of
+//! [`grid::MapData`], called by the upload forms and the preload; a new endpoint is a module of
 //! [`http`] with its own `router()`, merged in [`http::router`] and listed in the OpenAPI
 //! document; a new per-map artefact is a field of [`search::PreparedMap`], and one that
 //! depends on request parameters a field of [`maps::Variant`].
