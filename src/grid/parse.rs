@@ -65,6 +65,11 @@ fn describe_invalid(row: Option<u32>, column: Option<u32>, reason: &str) -> Stri
 }
 
 impl MapError {
+    /// An invalid map whose fault is not at a cell: a key, a header, a byte of an image.
+    pub fn invalid(reason: impl Into<String>) -> Self {
+        Self::header(reason)
+    }
+
     fn at(row: usize, column: Option<usize>, reason: impl Into<String>) -> Self {
         MapError::Invalid {
             row: Some(row as u32),
@@ -99,7 +104,8 @@ impl Default for MapLimits {
 }
 
 impl MapLimits {
-    fn check(&self, width: u64, height: u64) -> Result<(u32, u32), MapError> {
+    /// The size as `u32`s, or why it is refused: zero, or over the limit.
+    pub(crate) fn check(&self, width: u64, height: u64) -> Result<(u32, u32), MapError> {
         if width == 0 || height == 0 {
             return Err(MapError::header(format!(
                 "map has zero size ({width} x {height})"

@@ -1,17 +1,15 @@
 //! `/maps`: upload, list, inspect and delete maps.
 
-use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
-use super::types::MapJson;
+use super::map_forms::{BundleParts, MapUploadJson};
+use super::map_upload::read_upload;
 use super::AppState;
 use crate::exec::run_blocking;
-use crate::grid::{parse_movingai, shorten};
+use crate::grid::{shorten, Frame};
 use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
-use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
-use axum::extract::{FromRequestParts, Path, State};
+use axum::extract::{FromRequestParts, Path, Request, State};
 use axum::http::request::Parts;
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::routing::get;
 use axum::{Json, Router};
 use serde::Serialize;
@@ -27,8 +25,9 @@ pub fn router() -> Router<AppState> {
 /// What the service reports about a stored map.
 #[derive(Debug, Serialize, ToSchema)]
 #[schema(example = json!({"id": "3f2a9c0e5b7d1a42", "name": "demo", "width": 5, "height": 3,
-    "free_cells": 13, "blocked_cells": 2, "pinned": false, "memory_bytes": 692,
-    "jump_table_ms": 0.007}))]
+    "free_cells": 12, "blocked_cells": 2, "unknown_cells": 1, "pinned": false,
+    "memory_bytes": 692, "jump_table_ms": 0.007, "format": "nav2",
+    "frame": {"resolution": 0.05, "origin": {"x": 2.0, "y": 3.0, "yaw": 0.0}}}))]
 pub struct MapInfo {
     /// The map id: derived from the content for uploads (the same grid gets the same id on
     /// every replica), the file stem for maps preloaded from `--maps-dir`.
@@ -40,10 +39,13 @@ pub struct MapInfo {
     pub width: u32,
     /// Number of rows.
     pub height: u32,
-    /// Number of free cells.
+    /// Number of free cells (cells with a graded occupancy value 1..99 included).
     pub free_cells: u64,
-    /// Number of blocked cells.
+    /// Number of occupied cells (unknown ones not included).
     pub blocked_cells: u64,
+    /// Number of unknown (never observed) cells: blocked for planning unless a plan asks for
+    /// `allow_unknown`.
+    pub unknown_cells: u64,
     /// Whether the map is preloaded and never evicted from the cache.
     pub pinned: bool,
     /// Bytes the map counts against the cache budget: the grid and its jump table.
@@ -53,24 +55,70 @@ pub struct MapInfo {
     /// online).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub jump_table_ms: Option<f64>,
+    /// The format the map was uploaded (or preloaded) in: `movingai`, `json`, `nav2` or
+    /// `occupancy_grid`. A map uploaded again in another format keeps its first.
+    #[schema(example = "nav2")]
+    pub format: &'static str,
+    /// Where the map lies in the world, when it came with a resolution and an origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameInfo>,
+}
+
+/// A map's frame on the wire.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct FrameInfo {
+    /// Metres per cell.
+    #[schema(example = 0.05)]
+    pub resolution: f64,
+    /// The pose of the lower-left corner of the lower-left cell in the world frame.
+    pub origin: OriginInfo,
+}
+
+/// A frame's origin on the wire: metres and radians.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct OriginInfo {
+    /// World x, metres.
+    pub x: f64,
+    /// World y, metres.
+    pub y: f64,
+    /// Counter-clockwise rotation of the map, radians.
+    pub yaw: f64,
+}
+
+impl From<&Frame> for FrameInfo {
+    fn from(frame: &Frame) -> Self {
+        let origin = frame.origin();
+        Self {
+            resolution: frame.resolution(),
+            origin: OriginInfo {
+                x: origin.x,
+                y: origin.y,
+                yaw: origin.yaw,
+            },
+        }
+    }
 }
 
 impl From<&StoredMap> for MapInfo {
     fn from(map: &StoredMap) -> Self {
         let grid = map.prepared.grid();
+        let unknown_cells = map.prepared.unknown_cells();
         Self {
             id: map.id.clone(),
             name: map.name.clone(),
             width: grid.width(),
             height: grid.height(),
             free_cells: grid.free_cells(),
-            blocked_cells: grid.blocked_cells(),
+            blocked_cells: grid.blocked_cells() - unknown_cells,
+            unknown_cells,
             pinned: map.pinned,
             memory_bytes: map.memory_bytes() as u64,
             jump_table_ms: map
                 .prepared
                 .jump_table_build_time()
                 .map(|t| (t.as_secs_f64() * 1e6).round() / 1e3),
+            format: map.format.name(),
+            frame: map.prepared.frame().map(FrameInfo::from),
         }
     }
 }
@@ -84,45 +132,48 @@ pub struct MapList {
 
 /// Upload a map.
 ///
-/// `text/plain`: a Moving AI `.map` file. `application/json`: a [`MapJson`]. Without a
-/// content type (or with curl's default form type) the body is read as JSON when it starts
-/// with `{`, else as `.map` text. The id is derived from the content, so uploading the same
-/// grid again — here or on another replica — answers 200 with the same id.
+/// - `text/plain`: a Moving AI `.map` file.
+/// - `application/json`: a grid (`rows` or `cells`, optionally with `resolution` and `origin`),
+///   a Nav2 bundle `{"yaml", "image_base64"}`, or a `nav_msgs/OccupancyGrid` (`info`, `data`
+///   lower-left first; −1 unknown, at or above `lethal_threshold` (default 100) occupied, 1..99
+///   kept as graded values), told apart by their keys.
+/// - `multipart/form-data`: a Nav2 bundle as the parts `yaml` (the map YAML) and `image` (PGM,
+///   PNG or BMP; the YAML's `image:` name is then only informative), and optionally `name`.
+///
+/// Nav2 bundles are read exactly as `nav2_map_server` reads them (modes `trinary`, `scale`,
+/// `raw`; `negate`; both thresholds; alpha below 255 = unknown; the image's top row is the
+/// map's top). Without a content type (or with curl's default form type) the body is read as
+/// JSON when it starts with `{`, else as `.map` text. The id is derived from the content —
+/// cells, unknown cells, graded values and frame — so the same map uploaded again, in any form
+/// or on another replica, answers 200 with the same id. A refused upload stores nothing.
 #[utoipa::path(post, path = "/maps", tag = "maps",
     request_body(content(
-        (MapJson = "application/json"),
+        (MapUploadJson = "application/json"),
+        (BundleParts = "multipart/form-data"),
         (String = "text/plain", example = "type octile\nheight 2\nwidth 3\nmap\n..@\n...\n")
     )),
     responses(
         (status = 201, description = "Map stored", body = MapInfo),
         (status = 200, description = "The same map was already stored", body = MapInfo),
-        (status = 400, description = "`invalid_request`: malformed JSON", body = ErrorBody),
-        (status = 413, description = "`map_too_large` (over `--max-map-cells`) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
+        (status = 400, description = "`invalid_request`: malformed JSON or multipart, a JSON body with the keys of no map form or of two", body = ErrorBody),
+        (status = 413, description = "`map_too_large` (over `--max-map-cells`, decided from a header or an image header before the cells are read) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
         (status = 415, description = "`unsupported_media_type`", body = ErrorBody),
-        (status = 422, description = "`invalid_map`, with the row and column that are wrong", body = ErrorBody),
+        (status = 422, description = "`invalid_map`, naming what is wrong: the row and column of a bad cell; the YAML key (YAML that does not parse, a missing or invalid `resolution`, `origin`, `occupied_thresh`, `free_thresh` or `negate`, an unknown `mode`); an image that does not decode or is empty; a missing multipart part; OccupancyGrid `data` of the wrong length or with a value outside −1..100", body = ErrorBody),
         (status = 507, description = "`cache_full`: the map does not fit the cache budget; `storage_failed`: it could not be written to `--data-dir` (nothing was stored)", body = ErrorBody),
     ))]
 pub async fn create_map(
     State(state): State<AppState>,
-    headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
+    request: Request,
 ) -> Result<(StatusCode, Json<MapInfo>), ApiError> {
-    let body = read_body(body, state.config.max_body_bytes)?;
     let limits = state.limits();
-    let kind = body_kind(&headers, &body)?;
-    // Parsing and building the jump table take O(cells): up to a few hundred milliseconds for
-    // the largest maps, which must not stall an async worker thread.
+    let upload = read_upload(request, state.config.max_body_bytes).await?;
+    // Parsing, decoding and building the jump table take O(cells): up to a few hundred
+    // milliseconds for the largest maps, which must not stall an async worker thread. Nothing
+    // is stored unless the whole map is valid.
     let store = state.store.clone();
     let (map, inserted) = run_blocking(move || -> Result<_, ApiError> {
-        let (grid, name) = match kind {
-            BodyKind::Json => parse_json::<MapJson>(&body)?.into_grid(&limits)?,
-            BodyKind::Text => {
-                let text = std::str::from_utf8(&body)
-                    .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
-                (parse_movingai(text, &limits)?, None)
-            }
-        };
-        let (map, inserted) = store.insert(grid, None, name, false)?;
+        let (data, name, format) = upload.into_map(&limits)?;
+        let (map, inserted) = store.insert_map(data, None, name, false, format)?;
         persist_upload(&store, &map, inserted)?;
         Ok((map, inserted))
     })
@@ -132,41 +183,8 @@ pub async fn create_map(
         Inserted::Existing => StatusCode::OK,
     };
     let grid = map.prepared.grid();
-    tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), ?inserted, "map uploaded");
+    tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), format = map.format.name(), ?inserted, "map uploaded");
     Ok((status, Json(MapInfo::from(&*map))))
-}
-
-enum BodyKind {
-    Json,
-    Text,
-}
-
-fn body_kind(headers: &HeaderMap, body: &[u8]) -> Result<BodyKind, ApiError> {
-    let content_type = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("")
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase();
-    match content_type.as_str() {
-        "application/json" => Ok(BodyKind::Json),
-        "text/plain" => Ok(BodyKind::Text),
-        "" | "application/x-www-form-urlencoded" | "application/octet-stream" => {
-            let first = body.iter().find(|b| !b.is_ascii_whitespace());
-            Ok(if first == Some(&b'{') {
-                BodyKind::Json
-            } else {
-                BodyKind::Text
-            })
-        }
-        other => Err(ApiError::UnsupportedMediaType(format!(
-            "content type {:?} is not a map format; use text/plain (.map) or application/json",
-            shorten(other)
-        ))),
-    }
 }
 
 /// List stored maps.

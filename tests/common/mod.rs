@@ -14,7 +14,8 @@
 //!   13 maps; the benchmark compiles this one file too;
 //! - [`check`]: the move-by-move path checker and the plain reference Dijkstra;
 //! - [`curve_check`]: the exact (rational) judge of smoothed polylines against blocked cells;
-//! - [`planner`]: the tests' one door to the core planner.
+//! - [`planner`]: the tests' one door to the core planner;
+//! - [`robot`]: robot-map uploads (Nav2 bundles as multipart and JSON, the shared robot maps).
 //!
 //! Each test binary uses a different subset, hence the `dead_code` and `unused_imports`
 //! allowances.
@@ -28,6 +29,7 @@ pub mod keepalive;
 pub mod maps;
 pub mod movingai;
 pub mod planner;
+pub mod robot;
 pub mod socket;
 pub mod wire;
 
@@ -37,5 +39,6 @@ pub use child::*;
 pub use keepalive::*;
 pub use maps::*;
 pub use planner::*;
+pub use robot::*;
 pub use socket::*;
 pub use wire::*;
