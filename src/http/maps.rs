@@ -7,6 +7,7 @@ use super::AppState;
 use crate::exec::run_blocking;
 use crate::grid::{shorten, Frame};
 use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
+use crate::search::PreparedMap;
 use axum::extract::{FromRequestParts, Path, Request, State};
 use axum::http::request::Parts;
 use axum::http::StatusCode;
@@ -50,9 +51,10 @@ pub struct MapInfo {
     pub pinned: bool,
     /// Bytes the map counts against the cache budget: the grid and its jump table.
     pub memory_bytes: u64,
-    /// How long building the map's `jps` jump table took, in milliseconds, when the map was
-    /// stored. Absent for maps over 2048 × 2048 cells, which have none (`jps` then scans
-    /// online).
+    /// How long building the map's `jps` jump table took, in milliseconds. Absent for maps over
+    /// 2048 × 2048 cells, which have none (`jps` then scans online), and while the table of a
+    /// map over 1024 × 1024 cells is still being built: such an upload is answered first and
+    /// its table swapped in when ready (`GET /maps/{id}` shows it then).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub jump_table_ms: Option<f64>,
     /// The format the map was uploaded (or preloaded) in: `movingai`, `json`, `nav2` or
@@ -183,6 +185,12 @@ pub async fn create_map(
         Inserted::Existing => StatusCode::OK,
     };
     let grid = map.prepared.grid();
+    if inserted == Inserted::Created && PreparedMap::defers_table(grid) {
+        // A large map's jump table is built after this answer (`jps` scans online meanwhile).
+        let store = state.store.clone();
+        let stored = map.clone();
+        tokio::spawn(run_blocking(move || store.complete_jump_table(&stored)));
+    }
     tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), format = map.format.name(), ?inserted, "map uploaded");
     Ok((status, Json(MapInfo::from(&*map))))
 }

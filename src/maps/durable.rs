@@ -368,7 +368,9 @@ pub fn reload(store: &MapStore, dir: &DataDir, limits: &MapLimits) -> io::Result
     } in dir.load_all(limits)?
     {
         match store.insert_map(map, Some(id.clone()), name, false, format) {
-            Ok(_) => {
+            Ok((map, _)) => {
+                // Before the server is ready: a large map gets its table now, not later.
+                store.complete_jump_table(&map);
                 tracing::info!(map_id = %id, "reloaded durable map");
                 count += 1;
             }

@@ -54,6 +54,36 @@ impl PreparedMap {
             .with_layers(unknown.map(Arc::new), graded.map(Arc::new))
     }
 
+    /// Maps over this many cells are stored first and get their jump table afterwards (see
+    /// [`with_jump_table`](Self::with_jump_table)): the table takes about as long to build as
+    /// the upload takes to decode at 1024 × 1024, and several times longer at 2000 × 2000, which
+    /// an upload should not wait for.
+    pub const DEFERRED_TABLE_CELLS: u64 = 1024 * 1024;
+
+    /// Whether a map of `grid`'s size builds its jump table after it is stored.
+    pub fn defers_table(grid: &Grid) -> bool {
+        grid.width() as u64 * grid.height() as u64 > Self::DEFERRED_TABLE_CELLS
+    }
+
+    /// The same map with its jump table built, or `None` when it already has one or is too
+    /// large for one: the deferred half of [`from_data`](Self::from_data). Copies the grid and
+    /// shares the layers, so plans on `self` go on undisturbed.
+    pub fn with_jump_table(&self) -> Option<Self> {
+        if self.jump_table.is_some() {
+            return None;
+        }
+        let started = Instant::now();
+        let jump_table = JumpTable::build(&self.grid)?;
+        Some(Self {
+            grid: self.grid.clone(),
+            jump_table: Some(jump_table),
+            jump_table_build: Some(started.elapsed()),
+            frame: self.frame,
+            unknown: self.unknown.clone(),
+            graded: self.graded.clone(),
+        })
+    }
+
     /// A whole map with nothing derived, as [`plain`](Self::plain).
     pub fn plain_data(map: MapData) -> Self {
         let (grid, unknown, graded, frame) = map.into_parts();
