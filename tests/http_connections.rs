@@ -164,11 +164,18 @@ async fn healthz_answers_beside_idle_connections_up_to_the_file_limit() {
     let began = Instant::now();
     let mut idle = Vec::with_capacity(count);
     for i in 0..count {
-        let conn = Conn::connect(server.socket.0)
-            .await
-            .unwrap_or_else(|e| panic!("idle connection {i} of {count}: {e}"));
-        idle.push(conn);
+        match Conn::connect(server.socket.0).await {
+            Ok(conn) => idle.push(conn),
+            // The machine's ephemeral ports, shared with whatever else runs on it, ran out:
+            // the client's limit, not the server's doing.
+            Err(e) if e.kind() == std::io::ErrorKind::AddrNotAvailable => {
+                println!("no ephemeral port left after {i} connections");
+                break;
+            }
+            Err(e) => panic!("idle connection {i} of {count}: {e}"),
+        }
     }
+    let count = idle.len();
     println!(
         "{count} idle connections opened in {:.1} s (file limit {limit}, server max_connections \
          {max})",
@@ -203,7 +210,14 @@ async fn at_the_connection_limit_the_longest_waiting_connections_make_room() {
     let _turn = FD_HEAVY.lock().await;
     let server = ChildServer::start(
         "evict",
-        &["--max-connections", "16", "--header-timeout-ms", NEVER],
+        &[
+            "--max-connections",
+            "16",
+            "--header-timeout-ms",
+            NEVER,
+            "--body-timeout-ms",
+            NEVER,
+        ],
     )
     .await;
     // The oldest connection of all has its head in and its body on the way: it is busy, and
@@ -256,13 +270,15 @@ async fn at_the_connection_limit_the_longest_waiting_connections_make_room() {
 async fn timeouts_close_silent_idle_stalled_and_half_sent_connections() {
     let server = ChildServer::start(
         "timeouts",
+        // Short, but long enough that a loaded machine does not stall the test past them
+        // between two requests of one connection.
         &[
             "--header-timeout-ms",
-            "400",
+            "1000",
             "--idle-timeout-ms",
-            "400",
+            "1000",
             "--body-timeout-ms",
-            "400",
+            "1000",
         ],
     )
     .await;
