@@ -146,8 +146,9 @@ pub struct ServeConfig {
     #[arg(long, env = "GRIDPLAN_BODY_TIMEOUT_MS", default_value_t = DEFAULT_BODY_TIMEOUT_MS,
           value_parser = clap::value_parser!(u64).range(1..))]
     pub body_timeout_ms: u64,
-    /// Longest a kept-alive connection may stay silent between two requests, in milliseconds;
-    /// then it is closed.
+    /// Longest a kept-alive connection may stay silent between two requests, and a client may
+    /// leave an answer unread (its socket's send buffer full), in milliseconds; then the
+    /// connection is closed.
     #[arg(long, env = "GRIDPLAN_IDLE_TIMEOUT_MS", default_value_t = DEFAULT_IDLE_TIMEOUT_MS,
           value_parser = clap::value_parser!(u64).range(1..))]
     pub idle_timeout_ms: u64,
