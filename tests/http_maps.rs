@@ -327,3 +327,50 @@ async fn inflated_copies_of_pinned_maps_make_room_for_uploads() {
         pinned_bytes + upload_bytes
     );
 }
+
+/// A map over 1024 × 1024 cells is answered before its jump table is built; the table appears
+/// in its metadata once the background build is done, and `jps` answers the same path before
+/// and after.
+#[tokio::test]
+async fn a_large_upload_gets_its_jump_table_after_the_answer() {
+    let api = Api::default_config();
+    let rows: Vec<String> = (0..1000)
+        .map(|y| {
+            (0..1100)
+                .map(|x| if (x * 7 + y * 13) % 97 == 0 { '@' } else { '.' })
+                .collect()
+        })
+        .collect();
+    let created = api
+        .post_json("/maps", &json!({ "rows": rows }))
+        .await
+        .ok(201);
+    assert!(
+        created.get("jump_table_ms").is_none(),
+        "answered before the table: {created}"
+    );
+    let id = created["id"].as_str().unwrap().to_string();
+    let plan = |api: &Api| {
+        let body = json!({"map_id": id, "start": point((1, 1)), "goal": point((1098, 998)), "algorithm": "jps"});
+        let api = api.clone();
+        async move { api.plan(&body).await.ok(200) }
+    };
+    let before = plan(&api).await;
+    // Poll until the background build has swapped the table in (bounded: it takes well under a
+    // second in a release build; the loop gives a slow debug build a minute).
+    let mut info = api.get(&format!("/maps/{id}")).await.ok(200);
+    for _ in 0..600 {
+        if info.get("jump_table_ms").is_some() {
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        info = api.get(&format!("/maps/{id}")).await.ok(200);
+    }
+    assert!(
+        info["jump_table_ms"].as_f64().is_some(),
+        "no table after a minute: {info}"
+    );
+    assert!(info["memory_bytes"].as_u64() > created["memory_bytes"].as_u64());
+    let after = plan(&api).await;
+    assert_eq!(before["stats"]["path_cost"], after["stats"]["path_cost"]);
+}

@@ -178,7 +178,10 @@ fn large(seed: u32) -> Grid {
 fn large_uploads_get_their_jump_table_after_they_are_stored() {
     let store = MapStore::new(1 << 30);
     let (map, _) = store.insert(large(1), None, None, false).unwrap();
-    assert!(map.prepared.jump_table().is_none(), "stored before the table");
+    assert!(
+        map.prepared.jump_table().is_none(),
+        "stored before the table"
+    );
     let bytes_before = store.lock().bytes;
     store.complete_jump_table(&map);
     let completed = store.get(&map.id).unwrap();
@@ -205,7 +208,10 @@ fn a_deferred_table_for_a_deleted_map_or_without_room_is_dropped() {
     let (map, _) = store.insert(large(1), None, None, false).unwrap();
     store.remove(&map.id);
     store.complete_jump_table(&map);
-    assert!(store.get(&map.id).is_none(), "a deleted map does not come back");
+    assert!(
+        store.get(&map.id).is_none(),
+        "a deleted map does not come back"
+    );
     assert_eq!(store.lock().bytes, 0);
 
     // A budget that holds the grid but not its table: the map stays, without one.
@@ -216,7 +222,9 @@ fn a_deferred_table_for_a_deleted_map_or_without_room_is_dropped() {
     };
     let (map, _) = tight.insert(large(3), None, None, false).unwrap();
     tight.complete_jump_table(&map);
-    let kept = tight.get(&map.id).expect("the map itself is never evicted for its table");
+    let kept = tight
+        .get(&map.id)
+        .expect("the map itself is never evicted for its table");
     assert!(kept.prepared.jump_table().is_none());
     assert_eq!(tight.lock().bytes, map.memory_bytes());
 }
