@@ -11,6 +11,9 @@
 //! A blocking search cannot be aborted from outside, so each job carries a [`Stop`] (deadline
 //! and cancel flag) that the search itself polls.
 //!
+//! A job is a [`Task`]: one plan, or a route of several searches (via points, snapping), which
+//! runs on one worker with one scratch under the one deadline and cancel flag of its request.
+//!
 //! The hand-off is a `VecDeque` behind a `Mutex` with a `Condvar`, and a count of sleeping
 //! workers so that a push wakes a worker only when one is asleep. It replaced a `sync_channel`
 //! whose receiver the workers shared behind a `Mutex`: there, the worker waiting for the lock
@@ -19,6 +22,7 @@
 //! spinning before sleeping (as channels do) was tried and did not pay on two cores, where the
 //! spin takes the CPU the async threads need.
 
+use crate::route::{plan_route, Route, RouteError, RoutePlan};
 use crate::search::{
     plan, Plan, PlanError, PreparedMap, Query, Scratch, SearchStats, Stop, StopReason,
 };
@@ -46,9 +50,51 @@ pub type BuildMap = Box<dyn FnOnce(&mut dyn FnMut() -> bool) -> Option<Arc<Prepa
 /// What a worker answers: the map it planned on (when it got that far) and the plan.
 pub type Planned = (Option<Arc<PreparedMap>>, Result<Plan, PlanError>);
 
+/// What a worker answers for a route: the map it planned on (when it got that far) and the
+/// route.
+pub type RoutePlanned = (Option<Arc<PreparedMap>>, Result<RoutePlan, RouteError>);
+
+/// The work of one job.
+#[derive(Debug)]
+enum Task {
+    /// One search: the plain plan, as fast as it ever was (nothing boxed).
+    Plan(Query),
+    /// Several searches under one deadline.
+    Route(Box<Route>),
+}
+
+/// A [`Task`]'s result.
+enum Answer {
+    Plan(Result<Plan, PlanError>),
+    Route(Box<Result<RoutePlan, RouteError>>),
+}
+
+impl Task {
+    fn run(&self, map: &PreparedMap, scratch: &mut Scratch, stop: &Stop) -> Answer {
+        match self {
+            Task::Plan(query) => Answer::Plan(plan(map, query, scratch, stop)),
+            Task::Route(route) => Answer::Route(Box::new(plan_route(map, route, scratch, stop))),
+        }
+    }
+
+    /// The answer when the map build was stopped before any search.
+    fn stopped(&self, stop: &Stop) -> Answer {
+        let error = stopped(stop);
+        match self {
+            Task::Plan(_) => Answer::Plan(Err(error)),
+            Task::Route(_) => Answer::Route(Box::new(Err(RouteError {
+                error,
+                leg: 0,
+                at_via: false,
+                tolerance: None,
+            }))),
+        }
+    }
+}
+
 struct Job {
     map: MapSource,
-    query: Query,
+    task: Task,
     /// How long the search may run, counted from when a worker starts it.
     budget: Duration,
     /// Set when the requester went away.
@@ -57,7 +103,7 @@ struct Job {
     /// queue wait ran out): whoever moves it first decides whether the job runs.
     phase: Arc<AtomicU8>,
     span: Span,
-    reply: oneshot::Sender<Planned>,
+    reply: oneshot::Sender<(Option<Arc<PreparedMap>>, Answer)>,
 }
 
 /// [`Job::phase`]: in the queue.
@@ -246,12 +292,41 @@ impl PlanPool {
         query: Query,
         budget: Duration,
     ) -> Result<Planned, ExecError> {
+        match self.submit(map, Task::Plan(query), budget).await? {
+            (map, Answer::Plan(result)) => Ok((map, result)),
+            (_, Answer::Route(_)) => Err(ExecError::WorkerFailed),
+        }
+    }
+
+    /// [`run`](Self::run) for a route: all its searches on one worker, one after the other,
+    /// under the one `budget` and cancel flag.
+    pub async fn run_route(
+        &self,
+        map: MapSource,
+        route: Route,
+        budget: Duration,
+    ) -> Result<RoutePlanned, ExecError> {
+        match self
+            .submit(map, Task::Route(Box::new(route)), budget)
+            .await?
+        {
+            (map, Answer::Route(result)) => Ok((map, *result)),
+            (_, Answer::Plan(_)) => Err(ExecError::WorkerFailed),
+        }
+    }
+
+    async fn submit(
+        &self,
+        map: MapSource,
+        task: Task,
+        budget: Duration,
+    ) -> Result<(Option<Arc<PreparedMap>>, Answer), ExecError> {
         let cancel = Arc::new(AtomicBool::new(false));
         let phase = Arc::new(AtomicU8::new(WAITING));
         let (reply, mut answer) = oneshot::channel();
         let job = Job {
             map,
-            query,
+            task,
             budget,
             cancel: cancel.clone(),
             phase: phase.clone(),
@@ -337,7 +412,7 @@ fn worker(queue: &Queue, memory: &WorkerMemory) {
     while let Some(job) = queue.pop() {
         let Job {
             map,
-            query,
+            task,
             budget,
             cancel,
             phase,
@@ -357,17 +432,17 @@ fn worker(queue: &Queue, memory: &WorkerMemory) {
                     MapSource::Ready(map) => map,
                     MapSource::Build(build) => match build(&mut || stop.check().is_some()) {
                         Some(map) => map,
-                        None => return (None, Err(stopped(&stop))),
+                        None => return (None, task.stopped(&stop)),
                     },
                 };
-                let planned = plan(&*map, &query, &mut scratch, &stop);
-                (Some(map), planned)
+                let answer = task.run(&map, &mut scratch, &stop);
+                (Some(map), answer)
             }))
         });
         in_flight.fetch_sub(1, Ordering::Relaxed);
         if result.is_err() {
             // The scratch may be half-written.
-            span.in_scope(|| tracing::error!(?query, "planning worker panicked"));
+            span.in_scope(|| tracing::error!(?task, "planning worker panicked"));
             scratch = Scratch::default();
         }
         // Before replying, so that the memory a requester sees reported is what stays held.

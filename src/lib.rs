@@ -4,7 +4,7 @@
 //! paths between cells. The crate is both the service and an embeddable planning core.
 //!
 //! # Layout
-//! The core — `grid`, `search`, `path` — is pure Rust: no HTTP, no async runtime, no serde.
+//! The core — `grid`, `search`, `path`, `route` — is pure Rust: no HTTP, no async runtime, no serde.
 //! - [`grid`]: the ground floor: the map model (a padded bitset), its parsers, obstacle
 //!   inflation and the sample-map generators. It imports nothing else of the crate.
 //! - [`search`]: the planners (A*, Dijkstra, JPS, the paper's improved A*); every option and its
@@ -12,6 +12,9 @@
 //!   grid and what is derived from it once, such as the jump table), reusable scratch memory
 //!   and cancellation.
 //! - [`path`]: after the search: path metrics, co-linear removal and Bezier smoothing.
+//! - [`route`]: several searches for one request: via points in order, a blocked start or an
+//!   unreachable goal snapped within a tolerance, the closest cell when the goal is out of
+//!   reach; in cells, like the rest of the core.
 //! - [`draw`]: SVG pictures of a plan, in the style of the paper's figures.
 //! - [`scen`]: Moving AI scenario files and the conformance / benchmark runner.
 //! - [`maps`]: the map store, a byte-bounded LRU cache of prepared maps and of their variants
@@ -25,7 +28,7 @@
 //! - [`config`]: the command line; [`cli`]: the other subcommands (`scen`, `plan`, `paper`,
 //!   `maps`, and `loadtest`, the load generator for `POST /plan`), built on the core types.
 //!
-//! Data flows one way: `http -> exec -> maps -> search / path -> grid`.
+//! Data flows one way: `http -> exec -> maps -> route -> search / path -> grid`.
 //!
 //! Where the next things go: a new planner is a file of [`search`] named after it, a variant
 //! of [`search::Algorithm`] with its name in `search::options` and its rules in
@@ -46,6 +49,7 @@ pub mod grid;
 pub mod http;
 pub mod maps;
 pub mod path;
+pub mod route;
 pub mod scen;
 pub mod search;
 pub mod server;

@@ -33,6 +33,10 @@ pub struct ErrorBody {
     /// For `invalid_map`: the 0-based column (x) of the first problem, when it is at a cell.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub column: Option<u32>,
+    /// For a failed leg of a request with `via`, as Nav2 counts: the index in `via` of the
+    /// last via point reached, −1 when the first leg failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub last_reached_index: Option<i64>,
 }
 
 /// An error answer.
@@ -76,6 +80,31 @@ pub enum ApiError {
     /// for a query no planner honours.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// 422 `no_frame`: metres (`"frame": "world"`, `robot_radius`) on a map without a frame.
+    #[error("{0}")]
+    NoFrame(String),
+    /// 422 `start_out_of_bounds`, `via_out_of_bounds` or `goal_out_of_bounds`: a point in
+    /// metres off the map.
+    #[error("{message}")]
+    OffMap {
+        /// Which point.
+        which: super::world::Endpoint,
+        /// Says where it is and what the map covers.
+        message: String,
+    },
+    /// A route (via points, tolerances, the closest cell) that failed: the codes of
+    /// [`ApiError::Plan`], with `via_out_of_bounds` and `via_blocked` for a via point.
+    #[error("{message}")]
+    Route {
+        /// What the failing leg's search said.
+        error: PlanError,
+        /// Whether it is about a via point.
+        at_via: bool,
+        /// The message, naming the via point and the tolerance.
+        message: String,
+        /// Nav2's `last_reached_index`, for requests with via points.
+        last_reached_index: Option<i64>,
+    },
     /// 503 `overloaded`.
     #[error("all planners are busy; retry shortly")]
     Overloaded,
@@ -171,21 +200,20 @@ impl ApiError {
             ApiError::Store(StoreError::CacheFull { .. }) => {
                 (S::INSUFFICIENT_STORAGE, "cache_full")
             }
-            ApiError::Plan(e) => match e {
-                PlanError::StartOutOfBounds { .. } => {
-                    (S::UNPROCESSABLE_ENTITY, "start_out_of_bounds")
-                }
-                PlanError::GoalOutOfBounds { .. } => {
-                    (S::UNPROCESSABLE_ENTITY, "goal_out_of_bounds")
-                }
-                PlanError::StartBlocked(_) => (S::UNPROCESSABLE_ENTITY, "start_blocked"),
-                PlanError::GoalBlocked(_) => (S::UNPROCESSABLE_ENTITY, "goal_blocked"),
-                PlanError::NoPath(_) => (S::UNPROCESSABLE_ENTITY, "no_path"),
-                PlanError::Timeout(_) => (S::UNPROCESSABLE_ENTITY, "plan_timeout"),
-                // Nobody is listening any more; the status is for the access log.
-                PlanError::Cancelled(_) => (S::from_u16(499).unwrap(), "cancelled"),
-                PlanError::InvalidQuery(_) => (S::BAD_REQUEST, "invalid_request"),
-            },
+            ApiError::NoFrame(_) => (S::UNPROCESSABLE_ENTITY, "no_frame"),
+            ApiError::OffMap { which, .. } => (S::UNPROCESSABLE_ENTITY, which.out_of_bounds_code()),
+            ApiError::Route {
+                error: PlanError::GoalOutOfBounds { .. },
+                at_via: true,
+                ..
+            } => (S::UNPROCESSABLE_ENTITY, "via_out_of_bounds"),
+            ApiError::Route {
+                error: PlanError::GoalBlocked(_),
+                at_via: true,
+                ..
+            } => (S::UNPROCESSABLE_ENTITY, "via_blocked"),
+            ApiError::Route { error, .. } => plan_status_and_code(error),
+            ApiError::Plan(e) => plan_status_and_code(e),
             ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),
             ApiError::ShuttingDown => (S::SERVICE_UNAVAILABLE, "shutting_down"),
             ApiError::Internal(_) => (S::INTERNAL_SERVER_ERROR, "internal"),
@@ -206,6 +234,22 @@ impl ApiError {
     }
 }
 
+/// The status and code of a search's error.
+fn plan_status_and_code(e: &PlanError) -> (StatusCode, &'static str) {
+    use StatusCode as S;
+    match e {
+        PlanError::StartOutOfBounds { .. } => (S::UNPROCESSABLE_ENTITY, "start_out_of_bounds"),
+        PlanError::GoalOutOfBounds { .. } => (S::UNPROCESSABLE_ENTITY, "goal_out_of_bounds"),
+        PlanError::StartBlocked(_) => (S::UNPROCESSABLE_ENTITY, "start_blocked"),
+        PlanError::GoalBlocked(_) => (S::UNPROCESSABLE_ENTITY, "goal_blocked"),
+        PlanError::NoPath(_) => (S::UNPROCESSABLE_ENTITY, "no_path"),
+        PlanError::Timeout(_) => (S::UNPROCESSABLE_ENTITY, "plan_timeout"),
+        // Nobody is listening any more; the status is for the access log.
+        PlanError::Cancelled(_) => (S::from_u16(499).unwrap_or(S::BAD_REQUEST), "cancelled"),
+        PlanError::InvalidQuery(_) => (S::BAD_REQUEST, "invalid_request"),
+    }
+}
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let (status, code) = self.status_and_code();
@@ -223,7 +267,17 @@ impl IntoResponse for ApiError {
         let stats = match &self {
             ApiError::Plan(
                 PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s),
-            ) => Some(FailedSearchStats::from(s)),
+            )
+            | ApiError::Route {
+                error: PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s),
+                ..
+            } => Some(FailedSearchStats::from(s)),
+            _ => None,
+        };
+        let last_reached_index = match &self {
+            ApiError::Route {
+                last_reached_index, ..
+            } => *last_reached_index,
             _ => None,
         };
         let body = ErrorBody {
@@ -232,6 +286,7 @@ impl IntoResponse for ApiError {
             stats,
             row,
             column,
+            last_reached_index,
         };
         let mut response = (status, Json(body)).into_response();
         response.extensions_mut().insert(ErrorCode(code));

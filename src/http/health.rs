@@ -60,6 +60,7 @@ pub async fn readyz(
                 stats: None,
                 row: None,
                 column: None,
+                last_reached_index: None,
             }),
         ))
     }

@@ -13,9 +13,11 @@ pub mod metrics;
 pub mod openapi;
 pub mod plan;
 pub mod plan_request;
+pub mod plan_response;
 pub mod rate_limit;
 mod request_id;
 pub mod types;
+pub mod world;
 
 use crate::config::ServeConfig;
 use crate::exec::PlanPool;

@@ -3,7 +3,7 @@
 //! `openapi/openapi.json` is the committed copy; `tests/openapi.rs` fails when it drifts.
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
-use super::{error, health, limits, maps, metrics, plan, types};
+use super::{error, health, limits, maps, metrics, plan, types, world};
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
@@ -26,6 +26,7 @@ use utoipa::{Modify, OpenApi};
         types::MapJson, maps::MapInfo, maps::MapList,
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
+        world::RequestPoint, world::Pose, world::WorldPoint, world::SnapJson, plan::LegJson,
     )),
     modifiers(&HeadLimits, &AccessControl),
     tags(

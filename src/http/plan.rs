@@ -3,13 +3,16 @@
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
 pub use super::plan_request::CreatePlanRequest;
-use super::types::{micros, Point};
+use super::plan_request::{query_settings, RouteRequest};
+pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
+use super::world::{Geometry, RequestFrame, ToWorld};
 use super::AppState;
 use crate::draw::plan_svg;
 use crate::exec::{run_blocking, MapSource};
-use crate::grid::{shorten, Grid};
-use crate::maps::{Resolved, Variant};
-use crate::search::{Plan, PlanError, PreparedMap, Query};
+use crate::grid::{shorten, Frame, Grid};
+use crate::maps::{Resolved, StoredMap, Variant};
+use crate::route::{OnUnreachable, RouteError};
+use crate::search::{Plan, PlanError, PreparedMap, Query, SearchStats};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
@@ -17,10 +20,8 @@ use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use axum::routing::post;
 use axum::Router;
-use serde::Serialize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use utoipa::ToSchema;
 
 /// The `/plan` route.
 pub fn router() -> Router<AppState> {
@@ -41,105 +42,6 @@ fn timeout(request: &CreatePlanRequest, cap: Duration) -> Result<Duration, ApiEr
 /// Largest accepted `inflate` radius, in cells.
 const MAX_INFLATE: u32 = 64;
 
-/// The paper's five metrics plus generated nodes.
-#[derive(Debug, Serialize, ToSchema)]
-#[schema(example = json!({"path_cost": 52.38, "path_nodes": 45, "inflection_nodes": 7,
-    "expanded_nodes": 812, "generated_nodes": 2301, "search_time_us": 93.1, "total_time_us": 120.4}))]
-pub struct PlanStats {
-    /// Path length in cells: 1 per straight step, √2 per diagonal.
-    pub path_cost: f64,
-    /// Number of cells on the path, start and goal included.
-    pub path_nodes: usize,
-    /// Number of direction changes along the path (the paper's "inflection nodes").
-    pub inflection_nodes: usize,
-    /// Nodes expanded by the search (the paper's "traversal nodes").
-    pub expanded_nodes: u64,
-    /// Nodes put on the open list.
-    pub generated_nodes: u64,
-    /// Microseconds spent in the search.
-    pub search_time_us: f64,
-    /// Microseconds from receiving the request to building the response.
-    pub total_time_us: f64,
-    /// Length of the smoothed curve, with `smoothing: "bezier"`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub smoothed_length: Option<f64>,
-    /// Whether the 16-8 neighbourhood found no path and all 16 moves were used instead.
-    pub fallback_used: bool,
-    /// Where the two searches met, for bidirectional search.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub meeting_node: Option<Point>,
-    /// Nodes expanded by the forward search, for bidirectional search.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub expanded_forward: Option<u64>,
-    /// Nodes expanded by the backward search, for bidirectional search.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub expanded_backward: Option<u64>,
-}
-
-/// A point of a smoothed curve, in cell coordinates: cell centres are at whole numbers.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct CurvePoint {
-    /// Column coordinate.
-    pub x: f64,
-    /// Row coordinate.
-    pub y: f64,
-}
-
-/// A found path.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct PlanResponse {
-    /// The algorithm that ran.
-    #[schema(example = "astar")]
-    pub algorithm: &'static str,
-    /// Whether the path is guaranteed to be a shortest one.
-    pub optimal: bool,
-    /// The cells from start to goal found by the search, each one legal move from the previous.
-    pub path: Vec<Point>,
-    /// The path after co-linear node removal (Eq. 14), with `smoothing` `collinear` or `bezier`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub waypoints: Option<Vec<Point>>,
-    /// The Bezier-smoothed curve (Eq. 15) from start to goal, sampled at most 0.1 cells apart
-    /// and collision-free, with `smoothing: "bezier"`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub smoothed: Option<Vec<CurvePoint>>,
-    /// Metrics of the path and the search.
-    pub stats: PlanStats,
-}
-
-impl PlanResponse {
-    /// The response for `plan`, timed from `received`.
-    pub fn new(query: &Query, plan: Plan, received: Instant) -> Self {
-        let stats = PlanStats {
-            path_cost: plan.cost,
-            path_nodes: plan.path.len(),
-            inflection_nodes: plan.inflection_nodes,
-            expanded_nodes: plan.stats.counts.expanded,
-            generated_nodes: plan.stats.counts.generated,
-            search_time_us: micros(plan.stats.search_time),
-            total_time_us: 0.0,
-            smoothed_length: plan.smoothed.as_deref().map(crate::path::polyline_length),
-            fallback_used: plan.fallback_used,
-            meeting_node: plan.meeting.map(Point::from),
-            expanded_forward: plan.expanded_per_direction.map(|e| e[0]),
-            expanded_backward: plan.expanded_per_direction.map(|e| e[1]),
-        };
-        let mut response = Self {
-            algorithm: query.algorithm.name(),
-            optimal: plan.optimal,
-            path: plan.path.into_iter().map(Point::from).collect(),
-            waypoints: plan
-                .waypoints
-                .map(|w| w.into_iter().map(Point::from).collect()),
-            smoothed: plan
-                .smoothed
-                .map(|c| c.into_iter().map(|(x, y)| CurvePoint { x, y }).collect()),
-            stats,
-        };
-        response.stats.total_time_us = micros(received.elapsed());
-        response
-    }
-}
-
 /// Plan a path.
 ///
 /// The search runs on the planning pool, at most `--max-concurrent-plans` at once with a
@@ -153,10 +55,13 @@ impl PlanResponse {
     responses(
         (status = 200, description = "A path was found (JSON, or an SVG picture with `format=svg`)",
             content((PlanResponse = "application/json"), (String = "image/svg+xml"))),
-        (status = 400, description = "`invalid_request`: malformed JSON, missing or mistyped fields, unknown algorithm, preset or option value, neighborhood other than 4/8/16/\"16-8\", negative timeout, inflate over 64", body = ErrorBody),
+        (status = 400, description = "`invalid_request`: malformed JSON, missing or mistyped fields, unknown algorithm, preset or option value, neighborhood other than 4/8/16/\"16-8\", negative timeout, inflate over 64; a frame other than `cell`/`world`, a cell coordinate that is not a whole number from 0, a world coordinate or tolerance that is not finite, a negative tolerance or `robot_radius`, a `robot_radius` over 64 cells, more than 64 `via` points, `on_unreachable` other than `fail`/`closest`", body = ErrorBody,
+            example = json!({"code": "invalid_request", "message": "goal_tolerance must be a finite number of m from 0, got -0.5"})),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
         (status = 413, description = "`payload_too_large`, or `map_too_large` for an inline map", body = ErrorBody),
-        (status = 422, description = "`start_out_of_bounds`, `goal_out_of_bounds`, `start_blocked`, `goal_blocked` (also after inflation), `invalid_map` (inline map), or `no_path` / `plan_timeout` with `stats`", body = ErrorBody),
+        (status = 422, description = "`start_out_of_bounds`, `goal_out_of_bounds`, `via_out_of_bounds`, `start_blocked`, `goal_blocked`, `via_blocked` (also after inflation; with a tolerance, the message names it), `no_frame` (metres on a map without a frame), `invalid_map` (inline map), or `no_path` / `plan_timeout` with `stats`. With `via`, a failed leg adds `last_reached_index` (the index in `via` of the last via point reached, −1 for none)", body = ErrorBody,
+            example = json!({"code": "no_path", "message": "leg 2 of 2: the goal cannot be reached from via[0], and no reachable free cell lies within the goal_tolerance of 0.3 m",
+                "stats": {"expanded_nodes": 1834, "generated_nodes": 1900, "search_time_us": 210.5}, "last_reached_index": 0})),
         (status = 503, description = "`overloaded` (with `Retry-After`) or `shutting_down`", body = ErrorBody),
     ))]
 pub async fn create_plan(
@@ -169,43 +74,156 @@ pub async fn create_plan(
     let picture = wants_svg(raw_query.as_deref(), &headers)?;
     let body = read_body(body, state.config.max_body_bytes)?;
     let mut request: CreatePlanRequest = parse_json(&body)?;
-    let mut query = Query::try_from(&request)?;
+    let mut query = query_settings(&request)?;
     query.record_expanded = picture;
+    let points = RouteRequest::try_from(&request)?;
     let timeout = timeout(
         &request,
         Duration::from_millis(state.config.plan_timeout_ms),
     )?;
-    let map = resolve_map(&state, &mut request).await?;
-    let (map, result) = state.pool.run(map, query.clone(), timeout).await?;
-    let stats = match &result {
-        Ok(plan) => Some(plan.stats),
-        Err(PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s)) => Some(*s),
+    let inflate = request.inflate.unwrap_or(0);
+    if inflate > MAX_INFLATE {
+        return Err(ApiError::InvalidRequest(format!(
+            "inflate must be at most {MAX_INFLATE} cells, got {inflate}"
+        )));
+    }
+    let located = locate_map(&state, &mut request).await?;
+    let geometry = located.geometry();
+    let variant = Variant {
+        inflate: points.inflation(inflate, &geometry, MAX_INFLATE)?,
+        allow_unknown: points.allow_unknown,
+    };
+    let route = points.route(query, &geometry)?;
+    let source = located.source(&state, variant)?;
+    let world = match points.frame {
+        RequestFrame::World => geometry.frame.as_ref().map(|frame| ToWorld {
+            frame,
+            height: geometry.height,
+        }),
+        RequestFrame::Cell => None,
+    };
+    if points.is_single_search() {
+        let query = route.query;
+        let (map, result) = state.pool.run(source, query.clone(), timeout).await?;
+        observe(&state, &query, result.as_ref().map(|p| &p.stats));
+        let plan = result?;
+        if picture {
+            return draw(map, query, plan).await;
+        }
+        return json_response(&PlanResponse::new(&query, plan, world, received));
+    }
+    let shape = RouteShape {
+        via: route.via.len(),
+        closest: route.on_unreachable == OnUnreachable::Closest,
+        frame: points.frame,
+    };
+    let query = route.query.clone();
+    let (map, result) = state.pool.run_route(source, route, timeout).await?;
+    observe(
+        &state,
+        &query,
+        result.as_ref().map(|r| &r.plan.stats).map_err(|e| &e.error),
+    );
+    let planned = result.map_err(|e| route_error(e, &points, &request))?;
+    if picture {
+        return draw(map, query, planned.plan).await;
+    }
+    json_response(&PlanResponse::route(
+        &query, planned, shape, world, received,
+    ))
+}
+
+/// Counts a search (or a route's searches) in the metrics, when it ran.
+fn observe(state: &AppState, query: &Query, result: Result<&SearchStats, &PlanError>) {
+    let stats = match result {
+        Ok(stats) => Some(stats),
+        Err(PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s)) => Some(s),
         Err(_) => None,
     };
     if let Some(stats) = stats {
-        state.metrics.observe_search(query.algorithm.name(), &stats);
+        state.metrics.observe_search(query.algorithm.name(), stats);
     }
-    let plan = result?;
-    if picture {
-        // A picture of a large map takes milliseconds to draw: off the async threads too.
-        // A plan came back, so the worker had the map.
-        let map = map.ok_or_else(|| ApiError::Internal("a plan without its map".into()))?;
-        return run_blocking(move || picture_response(map.grid(), &query, &plan))
-            .await
-            .map_err(ApiError::from);
+}
+
+/// A picture of the plan, drawn off the async threads: a large map takes milliseconds.
+async fn draw(
+    map: Option<Arc<PreparedMap>>,
+    query: Query,
+    plan: Plan,
+) -> Result<Response, ApiError> {
+    // A plan came back, so the worker had the map.
+    let map = map.ok_or_else(|| ApiError::Internal("a plan without its map".into()))?;
+    run_blocking(move || picture_response(map.grid(), &query, &plan))
+        .await
+        .map_err(ApiError::from)
+}
+
+/// A failed route as the client sees it: the via point, the tolerance in the request's unit,
+/// and Nav2's `last_reached_index` when the request had via points.
+fn route_error(e: RouteError, points: &RouteRequest, request: &CreatePlanRequest) -> ApiError {
+    let via = points.via.len();
+    let leg_failed = !matches!(
+        e.error,
+        PlanError::StartOutOfBounds { .. }
+            | PlanError::GoalOutOfBounds { .. }
+            | PlanError::InvalidQuery(_)
+    );
+    let mut message = match (&e.error, e.at_via) {
+        (
+            PlanError::GoalOutOfBounds {
+                cell,
+                width,
+                height,
+            },
+            true,
+        ) => format!(
+            "via[{}] ({}, {}) is outside the {width} x {height} map",
+            e.leg, cell.x, cell.y
+        ),
+        (PlanError::GoalBlocked(cell), true) => {
+            format!("via[{}] ({}, {}) is a blocked cell", e.leg, cell.x, cell.y)
+        }
+        (error, _) if via > 0 && leg_failed => {
+            let from = match e.leg {
+                0 => "the start".to_string(),
+                leg => format!("via[{}]", leg - 1),
+            };
+            let to = match e.at_via {
+                true => format!("via[{}]", e.leg),
+                false => "the goal".into(),
+            };
+            let leg = format!("leg {} of {}", e.leg + 1, via + 1);
+            match error {
+                PlanError::NoPath(_) => format!("{leg}: {to} cannot be reached from {from}"),
+                error => format!("{leg} ({from} to {to}): {error}"),
+            }
+        }
+        (error, _) => error.to_string(),
+    };
+    if e.tolerance.is_some() {
+        let unit = points.frame.unit();
+        let (name, value, what) = match e.error {
+            PlanError::StartBlocked(_) => ("start_tolerance", request.start_tolerance, "free"),
+            PlanError::GoalBlocked(_) => ("goal_tolerance", request.goal_tolerance, "free"),
+            _ => ("goal_tolerance", request.goal_tolerance, "reachable free"),
+        };
+        let value = value.unwrap_or(0.0);
+        message.push_str(&format!(
+            ", and no {what} cell lies within the {name} of {value} {unit}"
+        ));
     }
-    json_response(&PlanResponse::new(&query, plan, received))
+    ApiError::Route {
+        last_reached_index: (via > 0 && leg_failed).then(|| e.last_reached_index()),
+        at_via: e.at_via,
+        error: e.error,
+        message,
+    }
 }
 
 /// `response` as JSON, written into one buffer sized from the path lengths: axum's `Json`
 /// starts at 128 bytes and grows by doubling, three reallocations and copies for a typical plan.
 fn json_response(response: &PlanResponse) -> Result<Response, ApiError> {
-    // About 20 bytes per `{"x":..,"y":..}`, 48 per float point, 320 for the stats.
-    let estimate = 320
-        + 20 * response.path.len()
-        + 20 * response.waypoints.as_ref().map_or(0, Vec::len)
-        + 48 * response.smoothed.as_ref().map_or(0, Vec::len);
-    let mut body = Vec::with_capacity(estimate);
+    let mut body = Vec::with_capacity(response.estimated_json_bytes());
     // Writing into memory fails only if a value cannot be serialised, which none of these can;
     // should that ever change, the client gets a 500, not a dropped connection.
     serde_json::to_writer(&mut body, response)
@@ -250,48 +268,72 @@ fn picture_response(grid: &Grid, query: &Query, plan: &Plan) -> Response {
     ([(header::CONTENT_TYPE, "image/svg+xml")], image).into_response()
 }
 
-/// The map the request names — a stored map or its inline one — in the variant it asks for.
-///
-/// A stored map's variants are cached by the store; one not cached yet is built by the planning
-/// worker, within the plan's deadline (an inflation takes seconds on a large map). An inline map
-/// is parsed on the blocking threads and inflated by the worker likewise.
-async fn resolve_map(
+/// The map a request names, before its variant is chosen: the variant depends on the map's
+/// frame (`robot_radius` in metres), and the points are placed with its size and frame.
+enum Located {
+    /// A stored map.
+    Stored(Arc<StoredMap>),
+    /// An inline map, parsed.
+    Inline(Grid, Option<Frame>),
+}
+
+/// The map the request names — a stored map or its inline one (parsed on the blocking
+/// threads; it is not stored).
+async fn locate_map(
     state: &AppState,
     request: &mut CreatePlanRequest,
-) -> Result<MapSource, ApiError> {
-    let radius = request.inflate.unwrap_or(0);
-    if radius > MAX_INFLATE {
-        return Err(ApiError::InvalidRequest(format!(
-            "inflate must be at most {MAX_INFLATE} cells, got {radius}"
-        )));
-    }
-    let variant = Variant {
-        inflate: radius,
-        allow_unknown: false,
-    };
+) -> Result<Located, ApiError> {
     match (request.map_id.take(), request.map.take()) {
-        (Some(id), None) => match state.store.resolve(&id, variant) {
+        (Some(id), None) => match state.store.get(&id) {
             None => Err(ApiError::MapNotFound(id)),
-            Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
-            Some(Resolved::Pending(pending)) => Ok(MapSource::Build(Box::new(move |stop| {
-                pending.build_until(stop)
-            }))),
+            Some(map) => Ok(Located::Stored(map)),
         },
         (None, Some(map)) => {
             // Inline maps are parsed for one request and dropped: a smaller limit of their own.
             let mut limits = state.limits();
             limits.max_cells = limits.max_cells.min(state.config.max_inline_cells);
             let grid = run_blocking(move || map.into_grid(&limits).map(|(grid, _)| grid));
-            let grid = grid.await??;
-            if variant.is_base() {
-                return Ok(MapSource::Ready(Arc::new(PreparedMap::plain(grid))));
-            }
-            Ok(MapSource::Build(Box::new(move |stop| {
-                variant.build_until(&grid, stop).map(Arc::new)
-            })))
+            Ok(Located::Inline(grid.await??, None))
         }
         _ => Err(ApiError::InvalidRequest(
             "give exactly one of `map_id` or `map`".into(),
         )),
+    }
+}
+
+impl Located {
+    fn geometry(&self) -> Geometry {
+        let (grid, frame) = match self {
+            Located::Stored(map) => (map.prepared.grid(), map.prepared.frame().copied()),
+            Located::Inline(grid, frame) => (grid, *frame),
+        };
+        Geometry {
+            width: grid.width(),
+            height: grid.height(),
+            frame,
+        }
+    }
+
+    /// The map in `variant`. A stored map's variants are cached by the store; one not cached
+    /// yet is built by the planning worker, within the plan's deadline (an inflation takes
+    /// seconds on a large map). An inline map is inflated by the worker likewise.
+    fn source(self, state: &AppState, variant: Variant) -> Result<MapSource, ApiError> {
+        match self {
+            Located::Stored(map) if variant.is_base() => Ok(MapSource::Ready(map.prepared.clone())),
+            Located::Stored(map) => match state.store.resolve(&map.id, variant) {
+                None => Err(ApiError::MapNotFound(map.id.clone())),
+                Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
+                Some(Resolved::Pending(pending)) => Ok(MapSource::Build(Box::new(move |stop| {
+                    pending.build_until(stop)
+                }))),
+            },
+            Located::Inline(grid, frame) if variant.is_base() => Ok(MapSource::Ready(Arc::new(
+                PreparedMap::plain(grid).with_frame(frame),
+            ))),
+            Located::Inline(grid, frame) => Ok(MapSource::Build(Box::new(move |stop| {
+                let map = variant.build_until(&grid, stop)?;
+                Some(Arc::new(map.with_frame(frame)))
+            }))),
+        }
     }
 }

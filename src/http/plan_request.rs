@@ -1,11 +1,16 @@
-//! The `POST /plan` request body and its translation into a core [`Query`].
+//! The `POST /plan` request body and its translation into a core [`Query`] and, when it asks
+//! for more than one search's worth (via points, tolerances, the closest cell), a [`Route`].
 //!
 //! Options follow the paper's elements (Wang et al., Symmetry 2024). This module only maps each
 //! wire form (a name, a number or a flag) to the core's value; the names, and the rules for
 //! combining options, are the core's ([`QueryOptions`]), shared with the command line.
+//! Points and lengths in metres become cells through the map's frame ([`super::world`]).
 
 use super::error::ApiError;
-use super::types::{MapJson, Point};
+use super::types::MapJson;
+use super::world::{Endpoint, Geometry, ParsedPoint, RequestFrame, RequestPoint};
+use crate::grid::{shorten, Cell};
+use crate::route::{OnUnreachable, Route};
 use crate::search::{Named, Query, QueryOptions, TurnPenalty, UnknownName, Weight};
 use serde::Deserialize;
 use std::str::FromStr;
@@ -42,10 +47,49 @@ pub struct CreatePlanRequest {
     pub map_id: Option<String>,
     /// An inline map for one-shot requests, in either JSON form; it is not stored.
     pub map: Option<MapJson>,
-    /// Where the path starts.
-    pub start: Point,
-    /// Where the path ends.
-    pub goal: Point,
+    /// Where the path starts: a cell, or metres with `"frame": "world"`.
+    pub start: RequestPoint,
+    /// Where the path ends: a cell, or metres with `"frame": "world"`.
+    pub goal: RequestPoint,
+    /// `cell` (default): points are cells `{x: column, y: row}` from the top-left as the map is
+    /// drawn, tolerances in cells. `world`: points `{x, y}` are metres in the map's ROS frame
+    /// (y up, the origin's yaw honoured) and tolerances metres; the answer adds `path_world`,
+    /// `waypoints_world`, `smoothed_world` and `stats.length_m`. The map needs a frame
+    /// (422 `no_frame`); a point off the map is `start_out_of_bounds`, `goal_out_of_bounds` or
+    /// `via_out_of_bounds`.
+    #[schema(example = "world")]
+    pub frame: Option<String>,
+    /// Points to pass in order between start and goal (Nav2's ComputePathThroughPoses), at
+    /// most 64, in the request's frame: one search per leg, all under one deadline. The answer
+    /// adds `legs` and `last_reached_index`. `goal_tolerance` applies to each via point too.
+    /// A via point off the map is 422 `via_out_of_bounds`; a blocked one (nothing within the
+    /// tolerance) `via_blocked`.
+    #[schema(example = json!([{"x": 10, "y": 4}]))]
+    pub via: Option<Vec<RequestPoint>>,
+    /// Whether unknown cells (of maps that have them) may be planned through. Default `false`:
+    /// a fleet should not drive through unmapped space (Nav2's planners default to `true`).
+    pub allow_unknown: Option<bool>,
+    /// How far (cells, or metres in the world frame) a start inside an obstacle or its
+    /// inflation may move to the nearest free cell. Default 0. The answer says so in
+    /// `snapped_start`.
+    #[schema(example = 0.5)]
+    pub start_tolerance: Option<f64>,
+    /// How far (cells, or metres in the world frame) from a blocked, unknown or unreachable
+    /// goal (or via point) the path may end instead: at the reachable free cell nearest to it.
+    /// Default 0. The answer says so in `snapped_goal`.
+    #[schema(example = 0.5)]
+    pub goal_tolerance: Option<f64>,
+    /// `fail` (default): an unreachable goal is `no_path` (`goal_blocked` for a blocked one).
+    /// `closest`: the path to the reachable cell closest to the goal instead, with
+    /// `"partial": true` (a route stops at its first unreachable via point). Every algorithm
+    /// takes it.
+    #[schema(example = "closest")]
+    pub on_unreachable: Option<String>,
+    /// Robot radius in metres: obstacles are grown by ⌈robot_radius / resolution⌉ cells, or by
+    /// `inflate` if that is larger. Needs a map with a frame (422 `no_frame`), in either
+    /// request frame.
+    #[schema(example = 0.22)]
+    pub robot_radius: Option<f64>,
     /// `astar` (default; optimal with an admissible heuristic), `dijkstra`, `jps` (Jump Point
     /// Search: optimal, 8 neighbours without corner cutting, far fewer expansions on open maps),
     /// or `improved_astar` (Wang et al. 2024: every element of the paper on, as set by `preset`).
@@ -151,14 +195,143 @@ impl TryFrom<&CreatePlanRequest> for QueryOptions {
     }
 }
 
-impl TryFrom<&CreatePlanRequest> for Query {
+/// What a request asks of its points, read before the map is known: the frame, the points,
+/// and the route settings, every value checked (400 `invalid_request`).
+#[derive(Debug, Clone)]
+pub struct RouteRequest {
+    /// The frame of the points and lengths.
+    pub frame: RequestFrame,
+    /// The start.
+    pub start: ParsedPoint,
+    /// The via points, in order.
+    pub via: Vec<ParsedPoint>,
+    /// The goal.
+    pub goal: ParsedPoint,
+    /// In the request's unit.
+    pub start_tolerance: f64,
+    /// In the request's unit.
+    pub goal_tolerance: f64,
+    /// `fail` or `closest`.
+    pub on_unreachable: OnUnreachable,
+    /// Metres.
+    pub robot_radius: Option<f64>,
+    /// Whether unknown cells are traversable.
+    pub allow_unknown: bool,
+}
+
+impl TryFrom<&CreatePlanRequest> for RouteRequest {
     type Error = ApiError;
 
-    /// The core query this request asks for, or `invalid_request` saying what is wrong.
     fn try_from(r: &CreatePlanRequest) -> Result<Self, ApiError> {
-        let options = QueryOptions::try_from(r)?;
-        Ok(options.query(r.start.into(), r.goal.into())?)
+        let frame = RequestFrame::parse(r.frame.as_deref())?;
+        let via = r.via.as_deref().unwrap_or_default();
+        if via.len() > Route::MAX_VIA {
+            return Err(ApiError::InvalidRequest(format!(
+                "via takes at most {} points, got {}",
+                Route::MAX_VIA,
+                via.len()
+            )));
+        }
+        let length = |value: Option<f64>, name: &str, unit: &str| match value {
+            None => Ok(0.0),
+            Some(v) if v.is_finite() && v >= 0.0 => Ok(v),
+            Some(v) => Err(ApiError::InvalidRequest(format!(
+                "{name} must be a finite number of {unit} from 0, got {v}"
+            ))),
+        };
+        let on_unreachable = match r.on_unreachable.as_deref() {
+            None | Some("fail") => OnUnreachable::Fail,
+            Some("closest") => OnUnreachable::Closest,
+            Some(other) => {
+                return Err(ApiError::InvalidRequest(format!(
+                    "on_unreachable must be \"fail\" or \"closest\", got {:?}",
+                    shorten(other)
+                )))
+            }
+        };
+        let via = via
+            .iter()
+            .enumerate()
+            .map(|(i, p)| ParsedPoint::read(p, &Endpoint::Via(i).name(), frame))
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            frame,
+            start: ParsedPoint::read(&r.start, "start", frame)?,
+            via,
+            goal: ParsedPoint::read(&r.goal, "goal", frame)?,
+            start_tolerance: length(r.start_tolerance, "start_tolerance", frame.unit())?,
+            goal_tolerance: length(r.goal_tolerance, "goal_tolerance", frame.unit())?,
+            on_unreachable,
+            robot_radius: match r.robot_radius {
+                None => None,
+                radius => Some(length(radius, "robot_radius", "metres")?),
+            },
+            allow_unknown: r.allow_unknown.unwrap_or(false),
+        })
     }
+}
+
+impl RouteRequest {
+    /// Whether one search answers it: no via points, tolerances or closest cell. Such a
+    /// request runs as a plain plan, exactly as fast as before routes existed.
+    pub fn is_single_search(&self) -> bool {
+        self.via.is_empty()
+            && self.start_tolerance == 0.0
+            && self.goal_tolerance == 0.0
+            && self.on_unreachable == OnUnreachable::Fail
+    }
+
+    /// The inflation radius in cells: `inflate`, or the robot radius in cells
+    /// (⌈radius / resolution⌉, less a hair so that 0.25 m at 0.05 m is 5 cells, not 6) if
+    /// that is larger; at most `max` (400 beyond).
+    pub fn inflation(&self, inflate: u32, geometry: &Geometry, max: u32) -> Result<u32, ApiError> {
+        let Some(radius) = self.robot_radius else {
+            return Ok(inflate);
+        };
+        let resolution = geometry.frame_for("robot_radius")?.resolution();
+        let cells = (radius / resolution - 1e-9).ceil().max(0.0);
+        if cells > f64::from(max) {
+            return Err(ApiError::InvalidRequest(format!(
+                "robot_radius {radius} m is {cells} cells at {resolution} m a cell; \
+                 at most {max} cells"
+            )));
+        }
+        Ok(inflate.max(cells as u32))
+    }
+
+    /// The route on the map of `geometry`, with `query`'s settings: points and tolerances in
+    /// cells.
+    pub fn route(&self, query: Query, geometry: &Geometry) -> Result<Route, ApiError> {
+        let frame = self.frame;
+        let via = self
+            .via
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| geometry.locate(p, Endpoint::Via(i)))
+            .collect::<Result<_, _>>()?;
+        let start = geometry.locate(self.start, Endpoint::Start)?;
+        let goal = geometry.locate(self.goal, Endpoint::Goal)?;
+        Ok(Route {
+            query: Query {
+                start: start.cell,
+                goal: goal.cell,
+                ..query
+            },
+            start,
+            via,
+            goal,
+            start_tolerance: geometry.cells(self.start_tolerance, "start_tolerance", frame)?,
+            goal_tolerance: geometry.cells(self.goal_tolerance, "goal_tolerance", frame)?,
+            on_unreachable: self.on_unreachable,
+        })
+    }
+}
+
+/// The query's settings with placeholder endpoints: the points become cells once the map is
+/// known.
+pub fn query_settings(r: &CreatePlanRequest) -> Result<Query, ApiError> {
+    let options = QueryOptions::try_from(r)?;
+    Ok(options.query(Cell::new(0, 0), Cell::new(0, 0))?)
 }
 
 /// An optional name, parsed by the core.

@@ -142,6 +142,13 @@ pub struct GeneralScratch {
 }
 
 impl GeneralScratch {
+    /// Whether the last one-directional search closed the cell at padded index `i`
+    /// ([`Reached`](super::Reached) reads it after a search that found no path).
+    pub(crate) fn closed_forward(&self, i: usize) -> bool {
+        let side = &self.sides[0];
+        i < side.stamps.len() && side.closed(i)
+    }
+
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         self.sides

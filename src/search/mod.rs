@@ -18,6 +18,7 @@ mod prepared;
 mod preset;
 mod query;
 mod query_options;
+mod reached;
 mod scratch;
 mod stop;
 
@@ -37,6 +38,7 @@ pub use prepared::{MapView, PreparedMap};
 pub use preset::Preset;
 pub use query::{Algorithm, Query, QueryError};
 pub use query_options::{OptionsError, QueryOptions};
+pub use reached::Reached;
 pub use scratch::{Scratch, BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
 

@@ -92,6 +92,12 @@ impl Scratch {
         self.stamps[cell] & !DIRECTION_MASK == self.generation << GENERATION_SHIFT | CLOSED_BIT
     }
 
+    /// [`is_closed`](Self::is_closed) that answers `false` past the arrays, for readers after
+    /// the search ([`Reached`](super::Reached)).
+    pub(crate) fn was_closed(&self, cell: usize) -> bool {
+        cell < self.stamps.len() && self.is_closed(cell)
+    }
+
     /// The best cost found so far to a seen cell.
     #[inline(always)]
     pub(crate) fn cost(&self, cell: usize) -> Cost {
