@@ -9,7 +9,7 @@ use super::world::{Geometry, RequestFrame, ToWorld};
 use super::AppState;
 use crate::draw::plan_svg;
 use crate::exec::{run_blocking, MapSource};
-use crate::grid::{shorten, Frame, Grid};
+use crate::grid::{shorten, Grid};
 use crate::maps::{Resolved, StoredMap, Variant};
 use crate::route::{OnUnreachable, RouteError};
 use crate::search::{Plan, PlanError, PreparedMap, Query, SearchStats};
@@ -274,7 +274,7 @@ enum Located {
     /// A stored map.
     Stored(Arc<StoredMap>),
     /// An inline map, parsed.
-    Inline(Grid, Option<Frame>),
+    Inline(PreparedMap),
 }
 
 /// The map the request names — a stored map or its inline one (parsed on the blocking
@@ -292,8 +292,8 @@ async fn locate_map(
             // Inline maps are parsed for one request and dropped: a smaller limit of their own.
             let mut limits = state.limits();
             limits.max_cells = limits.max_cells.min(state.config.max_inline_cells);
-            let grid = run_blocking(move || map.into_grid(&limits).map(|(grid, _)| grid));
-            Ok(Located::Inline(grid.await??, None))
+            let data = run_blocking(move || map.into_map(&limits).map(|(data, _)| data));
+            Ok(Located::Inline(PreparedMap::plain_data(data.await??)))
         }
         _ => Err(ApiError::InvalidRequest(
             "give exactly one of `map_id` or `map`".into(),
@@ -303,14 +303,14 @@ async fn locate_map(
 
 impl Located {
     fn geometry(&self) -> Geometry {
-        let (grid, frame) = match self {
-            Located::Stored(map) => (map.prepared.grid(), map.prepared.frame().copied()),
-            Located::Inline(grid, frame) => (grid, *frame),
+        let map = match self {
+            Located::Stored(map) => &map.prepared,
+            Located::Inline(map) => map,
         };
         Geometry {
-            width: grid.width(),
-            height: grid.height(),
-            frame,
+            width: map.grid().width(),
+            height: map.grid().height(),
+            frame: map.frame().copied(),
         }
     }
 
@@ -319,21 +319,24 @@ impl Located {
     /// seconds on a large map). An inline map is inflated by the worker likewise.
     fn source(self, state: &AppState, variant: Variant) -> Result<MapSource, ApiError> {
         match self {
-            Located::Stored(map) if variant.is_base() => Ok(MapSource::Ready(map.prepared.clone())),
-            Located::Stored(map) => match state.store.resolve(&map.id, variant) {
-                None => Err(ApiError::MapNotFound(map.id.clone())),
-                Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
-                Some(Resolved::Pending(pending)) => Ok(MapSource::Build(Box::new(move |stop| {
-                    pending.build_until(stop)
+            Located::Stored(map) => match variant.normalised_for(&map.prepared) {
+                variant if variant.is_base() => Ok(MapSource::Ready(map.prepared.clone())),
+                variant => match state.store.resolve(&map.id, variant) {
+                    None => Err(ApiError::MapNotFound(map.id.clone())),
+                    Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
+                    Some(Resolved::Pending(pending)) => {
+                        Ok(MapSource::Build(Box::new(move |stop| {
+                            pending.build_until(stop)
+                        })))
+                    }
+                },
+            },
+            Located::Inline(map) => match variant.normalised_for(&map) {
+                variant if variant.is_base() => Ok(MapSource::Ready(Arc::new(map))),
+                variant => Ok(MapSource::Build(Box::new(move |stop| {
+                    variant.build_until(&map, stop).map(Arc::new)
                 }))),
             },
-            Located::Inline(grid, frame) if variant.is_base() => Ok(MapSource::Ready(Arc::new(
-                PreparedMap::plain(grid).with_frame(frame),
-            ))),
-            Located::Inline(grid, frame) => Ok(MapSource::Build(Box::new(move |stop| {
-                let map = variant.build_until(&grid, stop)?;
-                Some(Arc::new(map.with_frame(frame)))
-            }))),
         }
     }
 }
