@@ -79,6 +79,16 @@ fn distance(point: (f64, f64), c: Cell) -> f64 {
     (f64::from(c.x) - point.0).hypot(f64::from(c.y) - point.1)
 }
 
+/// Distances this close are ties (the crate's documented slack), broken by row, then column.
+const SLACK: f64 = 1e-9;
+
+fn before(a: (f64, Cell), b: (f64, Cell)) -> bool {
+    if (a.0 - b.0).abs() > SLACK {
+        return a.0 < b.0;
+    }
+    (a.1.y, a.1.x) < (b.1.y, b.1.x)
+}
+
 /// The reference answer: the reachable cell whose centre is nearest to `to.point` within
 /// `radius` (ties: row, then column), from the textbook Dijkstra's reachable set.
 fn nearest_reachable(
@@ -89,21 +99,18 @@ fn nearest_reachable(
     radius: f64,
 ) -> Option<(Cell, f64)> {
     let reach = reference_distances(grid, xy(from), Rules::of(query));
-    let mut best: Option<(f64, u32, u32)> = None;
+    let mut best: Option<(f64, Cell)> = None;
     for (y, row) in reach.iter().enumerate() {
         for (x, d) in row.iter().enumerate() {
             let cell = Cell::new(x as u32, y as u32);
             let dist = distance(to.point, cell);
-            if d.is_some() && dist <= radius + 1e-9 {
-                let key = (dist, y as u32, x as u32);
-                if best.is_none_or(|b| key.0 < b.0 || key.0 == b.0 && (key.1, key.2) < (b.1, b.2))
-                {
-                    best = Some(key);
-                }
+            if d.is_some() && dist <= radius + SLACK && best.is_none_or(|b| before((dist, cell), b))
+            {
+                best = Some((dist, cell));
             }
         }
     }
-    best.map(|(d, y, x)| (Cell::new(x, y), d))
+    best.map(|(d, cell)| (cell, d))
 }
 
 /// A route from `start` to `goal` with `query`'s settings.
@@ -161,7 +168,10 @@ fn a_snapped_goal_is_the_nearest_reachable_free_cell_within_the_tolerance() {
                     }
                     if query.is_optimal() {
                         let best = reference_cost(&grid, xy(start), xy(cell), Rules::of(&query));
-                        assert!((planned.plan.cost - best.unwrap()).abs() < TOLERANCE, "{what}");
+                        assert!(
+                            (planned.plan.cost - best.unwrap()).abs() < TOLERANCE,
+                            "{what}"
+                        );
                     }
                 }
                 (Err(e), None) => {
@@ -186,7 +196,10 @@ fn a_snapped_goal_is_the_nearest_reachable_free_cell_within_the_tolerance() {
             }
         }
     }
-    assert!(snapped > 100 && refused > 20, "{snapped} snapped, {refused} refused");
+    assert!(
+        snapped > 100 && refused > 20,
+        "{snapped} snapped, {refused} refused"
+    );
 }
 
 #[test]
@@ -247,10 +260,14 @@ fn a_blocked_start_moves_to_the_nearest_free_cell() {
         let result = plan_route(&grid, &r, &mut Scratch::default(), &Stop::never());
         let free_near = (0..8)
             .flat_map(|y| (0..10).map(move |x| Cell::new(x, y)))
-            .filter(|&c| grid.is_free(c) && distance(start.point, c) <= tolerance + 1e-9)
-            .min_by(|&a, &b| {
-                let key = |c: Cell| (distance(start.point, c), c.y, c.x);
-                key(a).partial_cmp(&key(b)).unwrap()
+            .filter(|&c| grid.is_free(c) && distance(start.point, c) <= tolerance + SLACK)
+            .fold(None, |best: Option<Cell>, c| match best {
+                Some(b)
+                    if !before((distance(start.point, c), c), (distance(start.point, b), b)) =>
+                {
+                    Some(b)
+                }
+                _ => Some(c),
             });
         let what = format!("case {case}: {start:?} within {tolerance}");
         match (result, grid.is_free(start.cell), free_near) {
@@ -339,7 +356,11 @@ fn via_legs_join_into_one_legal_path_through_every_via_point() {
             let centre = (f64::from(v.x), f64::from(v.y));
             assert!(curve.contains(&centre), "{what}: the curve misses {v:?}");
         }
-        let counted: u64 = planned.legs.iter().map(|l| l.plan.stats.counts.expanded).sum();
+        let counted: u64 = planned
+            .legs
+            .iter()
+            .map(|l| l.plan.stats.counts.expanded)
+            .sum();
         assert_eq!(planned.plan.stats.counts.expanded, counted);
         routes += 1;
     }
@@ -348,12 +369,7 @@ fn via_legs_join_into_one_legal_path_through_every_via_point() {
 
 /// Two rooms split by a wall at column 4; the right room holds column 5 onwards.
 fn rooms() -> Grid {
-    grid_of(&rows(&[
-        "....@....",
-        "....@....",
-        "....@.@..",
-        "....@....",
-    ]))
+    grid_of(&rows(&["....@....", "....@....", "....@.@..", "....@...."]))
 }
 
 #[test]
@@ -380,7 +396,10 @@ fn a_failing_leg_says_which_and_how_far_the_route_got() {
     assert_eq!(e.error, PlanError::GoalBlocked(Cell::new(4, 0)));
     assert_eq!((e.leg, e.at_via, e.tolerance), (1, true, None));
     let e = plan(&[Cell::new(9, 1)], Cell::new(3, 3), false).unwrap_err();
-    assert!(matches!(e.error, PlanError::GoalOutOfBounds { .. }), "{e:?}");
+    assert!(
+        matches!(e.error, PlanError::GoalOutOfBounds { .. }),
+        "{e:?}"
+    );
     assert_eq!((e.leg, e.at_via), (0, true));
     // Closest: the route stops at the cell nearest the unreachable via[1], marked partial.
     let p = plan(&[Cell::new(2, 1), Cell::new(7, 1)], Cell::new(3, 3), true).unwrap();
@@ -418,4 +437,33 @@ fn a_plain_route_is_the_plain_plan_and_the_deadline_covers_every_leg() {
     let e = plan_route(&grid, &r, &mut Scratch::default(), &expired).unwrap_err();
     assert!(matches!(e.error, PlanError::Timeout(_)), "{e:?}");
     assert_eq!(e.leg, 0);
+}
+
+#[test]
+fn an_unknown_goal_snaps_unless_unknown_space_is_allowed() {
+    use gridplan::maps::Variant;
+    use gridplan::search::PreparedMap;
+    // Row 1 is unknown from column 2 on; the goal lies in it.
+    #[rustfmt::skip]
+    let values: [i8; 18] = [
+        0, 0, 0, 0, 0, 0,
+        0, 0, -1, -1, -1, -1,
+        0, 0, 0, 0, 0, 0,
+    ];
+    let base = PreparedMap::from_data(gridplan::grid::MapData::from_occupancy(6, 3, &values));
+    let open = Variant {
+        allow_unknown: true,
+        ..Variant::BASE
+    }
+    .build(&base);
+    let goal = Cell::new(4, 1);
+    let mut r = Route::new(Query::new(Cell::new(0, 1), goal));
+    r.goal_tolerance = 1.0;
+    let planned = plan_route(&base, &r, &mut Scratch::default(), &Stop::never()).unwrap();
+    // (4, 0) and (4, 2) are one cell away; the upper row wins.
+    assert_eq!(planned.plan.path.last(), Some(&Cell::new(4, 0)));
+    assert_eq!(planned.legs[0].snapped_goal.unwrap().distance, 1.0);
+    let planned = plan_route(&open, &r, &mut Scratch::default(), &Stop::never()).unwrap();
+    assert_eq!(planned.plan.path.last(), Some(&goal));
+    assert_eq!(planned.legs[0].snapped_goal, None);
 }

@@ -8,7 +8,9 @@ use crate::grid::{Cell, Grid};
 pub(crate) const SLACK: f64 = 1e-9;
 
 /// The accepted cell whose centre is nearest to `around.point`, no farther than `radius`
-/// cells, with its distance; ties go to the smaller row, then the smaller column.
+/// cells, with its distance; ties — distances within [`SLACK`], so that a point converted
+/// from metres and back decides as its exact value would — go to the smaller row, then the
+/// smaller column.
 ///
 /// It scans square rings of cells outward from `around.cell` and stops as soon as no cell of
 /// the next ring can be nearer than the best found (a cell in ring `r` lies at least `r − ½`
@@ -38,9 +40,7 @@ pub(crate) fn nearest(
         let better = match *best {
             None => true,
             // Rows then columns on equal distances: the order a scan of the map would meet them.
-            Some((best_d, best_cell)) => {
-                d < best_d || d == best_d && (cell.y, cell.x) < (best_cell.y, best_cell.x)
-            }
+            Some((best_d, best_cell)) => closer((d, cell), (best_d, best_cell)),
         };
         if better && accept(cell) {
             *best = Some((d, cell));
@@ -48,7 +48,7 @@ pub(crate) fn nearest(
     };
     for r in 0..=last_ring {
         let lower_bound = r as f64 - 0.5 - SLACK;
-        if lower_bound > radius + SLACK || best.is_some_and(|(d, _)| lower_bound > d) {
+        if lower_bound > radius + SLACK || best.is_some_and(|(d, _)| lower_bound > d + SLACK) {
             break;
         }
         if r == 0 {
@@ -67,6 +67,15 @@ pub(crate) fn nearest(
     best.map(|(d, cell)| (cell, d))
 }
 
+/// Whether `a` (distance, cell) comes before `b`: nearer by more than [`SLACK`], or as near
+/// and in an earlier row, or the same row and an earlier column.
+pub(crate) fn closer(a: (f64, Cell), b: (f64, Cell)) -> bool {
+    if (a.0 - b.0).abs() > SLACK {
+        return a.0 < b.0;
+    }
+    (a.1.y, a.1.x) < (b.1.y, b.1.x)
+}
+
 /// Euclidean distance in cells from a point in continuous cell coordinates to a cell's centre.
 pub(crate) fn distance(point: (f64, f64), cell: Cell) -> f64 {
     (f64::from(cell.x) - point.0).hypot(f64::from(cell.y) - point.1)
@@ -82,19 +91,18 @@ mod tests {
         radius: f64,
         accept: impl Fn(Cell) -> bool,
     ) -> Option<(Cell, f64)> {
-        let mut best: Option<(f64, u32, u32)> = None;
+        let mut best: Option<(f64, Cell)> = None;
         for y in 0..grid.height() {
             for x in 0..grid.width() {
-                let d = distance(around.point, Cell::new(x, y));
-                if d <= radius + SLACK && accept(Cell::new(x, y)) {
-                    let key = (d, y, x);
-                    if best.is_none_or(|b| key.0 < b.0 || key.0 == b.0 && (y, x) < (b.1, b.2)) {
-                        best = Some(key);
-                    }
+                let cell = Cell::new(x, y);
+                let d = distance(around.point, cell);
+                if d <= radius + SLACK && accept(cell) && best.is_none_or(|b| closer((d, cell), b))
+                {
+                    best = Some((d, cell));
                 }
             }
         }
-        best.map(|(d, y, x)| (Cell::new(x, y), d))
+        best.map(|(d, cell)| (cell, d))
     }
 
     #[test]

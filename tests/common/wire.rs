@@ -22,7 +22,9 @@ pub fn assert_error_shape(body: &Value, code: &str) {
     assert!(!message.is_empty(), "empty error message: {body}");
     let optional: &[&str] = match code {
         "invalid_map" => &["row", "column"],
-        "no_path" | "plan_timeout" | "cancelled" => &["stats"],
+        // A failed leg of a route with via points says how far it got.
+        "no_path" | "plan_timeout" | "cancelled" => &["stats", "last_reached_index"],
+        "start_blocked" | "goal_blocked" | "via_blocked" => &["last_reached_index"],
         _ => &[],
     };
     for key in obj.keys() {
@@ -44,6 +46,12 @@ pub fn assert_error_shape(body: &Value, code: &str) {
         if let Some(v) = obj.get(key) {
             assert!(v.is_u64(), "{key} must be a non-negative integer: {body}");
         }
+    }
+    if let Some(v) = obj.get("last_reached_index") {
+        assert!(
+            v.as_i64().is_some_and(|i| i >= -1),
+            "last_reached_index must be an integer from -1: {body}"
+        );
     }
 }
 
