@@ -438,6 +438,10 @@ async fn via_points_give_legs_joined_once_at_each_junction() {
     for leg in body["legs"].as_array().unwrap() {
         check_path_world(leg, frame);
     }
+    // One deadline for the whole route.
+    let late = with(&plan, "timeout_ms", json!(0));
+    let body = api.plan(&late).await.error(422, "plan_timeout");
+    assert_eq!(body["last_reached_index"], -1);
     // A leg that cannot reach its via point: the error says which, and how far it got.
     let inside = with(&plan, "via", json!([point((15, 1)), point((9, 3))]));
     let body = api.plan(&inside).await.error(422, "no_path");

@@ -5,13 +5,13 @@ use super::error::{ApiError, ErrorBody};
 pub use super::plan_request::CreatePlanRequest;
 use super::plan_request::{query_settings, RouteRequest};
 pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
-use super::world::{Geometry, RequestFrame, ToWorld};
+use super::world::{Geometry, ToWorld};
 use super::AppState;
 use crate::draw::plan_svg;
 use crate::exec::{run_blocking, MapSource};
 use crate::grid::{shorten, Grid};
 use crate::maps::{Resolved, StoredMap, Variant};
-use crate::route::{OnUnreachable, RouteError};
+use crate::route::{OnUnreachable, Route};
 use crate::search::{Plan, PlanError, PreparedMap, Query, SearchStats};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -81,12 +81,7 @@ pub async fn create_plan(
         &request,
         Duration::from_millis(state.config.plan_timeout_ms),
     )?;
-    let inflate = request.inflate.unwrap_or(0);
-    if inflate > MAX_INFLATE {
-        return Err(ApiError::InvalidRequest(format!(
-            "inflate must be at most {MAX_INFLATE} cells, got {inflate}"
-        )));
-    }
+    let inflate = inflate(&request)?;
     let located = locate_map(&state, &mut request).await?;
     let geometry = located.geometry();
     let variant = Variant {
@@ -95,53 +90,96 @@ pub async fn create_plan(
     };
     let route = points.route(query, &geometry)?;
     let source = located.source(&state, variant)?;
-    let world = match points.frame {
-        RequestFrame::World => geometry.frame.as_ref().map(|frame| ToWorld {
-            frame,
-            height: geometry.height,
-        }),
-        RequestFrame::Cell => None,
+    let answer = Answer {
+        state: &state,
+        timeout,
+        picture,
+        world: geometry.to_world(points.frame),
+        received,
     };
     if points.is_single_search() {
-        let query = route.query;
-        let (map, result) = state.pool.run(source, query.clone(), timeout).await?;
-        observe(&state, &query, result.as_ref().map(|p| &p.stats));
-        let plan = result?;
-        if picture {
-            return draw(map, query, plan).await;
-        }
-        return json_response(&PlanResponse::new(&query, plan, world, received));
+        answer.plan(source, route.query).await
+    } else {
+        answer.route(source, route, &points).await
     }
-    let shape = RouteShape {
-        via: route.via.len(),
-        closest: route.on_unreachable == OnUnreachable::Closest,
-        frame: points.frame,
-    };
-    let query = route.query.clone();
-    let (map, result) = state.pool.run_route(source, route, timeout).await?;
-    observe(
-        &state,
-        &query,
-        result.as_ref().map(|r| &r.plan.stats).map_err(|e| &e.error),
-    );
-    let planned = result.map_err(|e| route_error(e, &points, &request))?;
-    if picture {
-        return draw(map, query, planned.plan).await;
-    }
-    json_response(&PlanResponse::route(
-        &query, planned, shape, world, received,
-    ))
 }
 
-/// Counts a search (or a route's searches) in the metrics, when it ran.
-fn observe(state: &AppState, query: &Query, result: Result<&SearchStats, &PlanError>) {
-    let stats = match result {
-        Ok(stats) => Some(stats),
-        Err(PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s)) => Some(s),
-        Err(_) => None,
-    };
-    if let Some(stats) = stats {
-        state.metrics.observe_search(query.algorithm.name(), stats);
+/// The `inflate` radius, at most [`MAX_INFLATE`].
+fn inflate(request: &CreatePlanRequest) -> Result<u32, ApiError> {
+    match request.inflate.unwrap_or(0) {
+        radius if radius > MAX_INFLATE => Err(ApiError::InvalidRequest(format!(
+            "inflate must be at most {MAX_INFLATE} cells, got {radius}"
+        ))),
+        radius => Ok(radius),
+    }
+}
+
+/// How a plan is run and answered, once the request is understood and its map found.
+struct Answer<'a> {
+    state: &'a AppState,
+    timeout: Duration,
+    picture: bool,
+    /// For world-frame requests: the map's frame, to answer in metres too.
+    world: Option<ToWorld<'a>>,
+    received: Instant,
+}
+
+impl Answer<'_> {
+    /// One search: the plain plan, exactly as before routes existed.
+    async fn plan(self, source: MapSource, query: Query) -> Result<Response, ApiError> {
+        let (map, result) = self
+            .state
+            .pool
+            .run(source, query.clone(), self.timeout)
+            .await?;
+        self.observe(&query, result.as_ref().map(|p| &p.stats));
+        let plan = result?;
+        if self.picture {
+            return draw(map, query, plan).await;
+        }
+        json_response(&PlanResponse::new(&query, plan, self.world, self.received))
+    }
+
+    /// Several searches (via points, snapping, the closest cell) as one job.
+    async fn route(
+        self,
+        source: MapSource,
+        route: Route,
+        points: &RouteRequest,
+    ) -> Result<Response, ApiError> {
+        let shape = RouteShape {
+            via: route.via.len(),
+            closest: route.on_unreachable == OnUnreachable::Closest,
+            frame: points.frame,
+        };
+        let query = route.query.clone();
+        let (map, result) = self
+            .state
+            .pool
+            .run_route(source, route, self.timeout)
+            .await?;
+        let stats = result.as_ref().map(|r| &r.plan.stats);
+        self.observe(&query, stats.map_err(|e| &e.error));
+        let planned = result.map_err(|e| points.failed(e))?;
+        if self.picture {
+            return draw(map, query, planned.plan).await;
+        }
+        let response = PlanResponse::route(&query, planned, shape, self.world, self.received);
+        json_response(&response)
+    }
+
+    /// Counts a search (or a route's searches) in the metrics, when it ran.
+    fn observe(&self, query: &Query, result: Result<&SearchStats, &PlanError>) {
+        let stats = match result {
+            Ok(stats) => Some(stats),
+            Err(PlanError::NoPath(s) | PlanError::Timeout(s) | PlanError::Cancelled(s)) => Some(s),
+            Err(_) => None,
+        };
+        if let Some(stats) = stats {
+            self.state
+                .metrics
+                .observe_search(query.algorithm.name(), stats);
+        }
     }
 }
 
@@ -156,68 +194,6 @@ async fn draw(
     run_blocking(move || picture_response(map.grid(), &query, &plan))
         .await
         .map_err(ApiError::from)
-}
-
-/// A failed route as the client sees it: the via point, the tolerance in the request's unit,
-/// and Nav2's `last_reached_index` when the request had via points.
-fn route_error(e: RouteError, points: &RouteRequest, request: &CreatePlanRequest) -> ApiError {
-    let via = points.via.len();
-    let leg_failed = !matches!(
-        e.error,
-        PlanError::StartOutOfBounds { .. }
-            | PlanError::GoalOutOfBounds { .. }
-            | PlanError::InvalidQuery(_)
-    );
-    let mut message = match (&e.error, e.at_via) {
-        (
-            PlanError::GoalOutOfBounds {
-                cell,
-                width,
-                height,
-            },
-            true,
-        ) => format!(
-            "via[{}] ({}, {}) is outside the {width} x {height} map",
-            e.leg, cell.x, cell.y
-        ),
-        (PlanError::GoalBlocked(cell), true) => {
-            format!("via[{}] ({}, {}) is a blocked cell", e.leg, cell.x, cell.y)
-        }
-        (error, _) if via > 0 && leg_failed => {
-            let from = match e.leg {
-                0 => "the start".to_string(),
-                leg => format!("via[{}]", leg - 1),
-            };
-            let to = match e.at_via {
-                true => format!("via[{}]", e.leg),
-                false => "the goal".into(),
-            };
-            let leg = format!("leg {} of {}", e.leg + 1, via + 1);
-            match error {
-                PlanError::NoPath(_) => format!("{leg}: {to} cannot be reached from {from}"),
-                error => format!("{leg} ({from} to {to}): {error}"),
-            }
-        }
-        (error, _) => error.to_string(),
-    };
-    if e.tolerance.is_some() {
-        let unit = points.frame.unit();
-        let (name, value, what) = match e.error {
-            PlanError::StartBlocked(_) => ("start_tolerance", request.start_tolerance, "free"),
-            PlanError::GoalBlocked(_) => ("goal_tolerance", request.goal_tolerance, "free"),
-            _ => ("goal_tolerance", request.goal_tolerance, "reachable free"),
-        };
-        let value = value.unwrap_or(0.0);
-        message.push_str(&format!(
-            ", and no {what} cell lies within the {name} of {value} {unit}"
-        ));
-    }
-    ApiError::Route {
-        last_reached_index: (via > 0 && leg_failed).then(|| e.last_reached_index()),
-        at_via: e.at_via,
-        error: e.error,
-        message,
-    }
 }
 
 /// `response` as JSON, written into one buffer sized from the path lengths: axum's `Json`

@@ -10,7 +10,8 @@ use super::error::ApiError;
 use super::types::MapJson;
 use super::world::{Endpoint, Geometry, ParsedPoint, RequestFrame, RequestPoint};
 use crate::grid::{shorten, Cell};
-use crate::route::{OnUnreachable, Route};
+use crate::route::{OnUnreachable, Route, RouteError};
+use crate::search::PlanError;
 use crate::search::{Named, Query, QueryOptions, TurnPenalty, UnknownName, Weight};
 use serde::Deserialize;
 use std::str::FromStr;
@@ -324,6 +325,67 @@ impl RouteRequest {
             goal_tolerance: geometry.cells(self.goal_tolerance, "goal_tolerance", frame)?,
             on_unreachable: self.on_unreachable,
         })
+    }
+
+    /// A failed route as the client sees it: the via point, the tolerance in the request's unit,
+    /// and Nav2's `last_reached_index` when the request had via points.
+    pub fn failed(&self, e: RouteError) -> ApiError {
+        let via = self.via.len();
+        let leg_failed = !matches!(
+            e.error,
+            PlanError::StartOutOfBounds { .. }
+                | PlanError::GoalOutOfBounds { .. }
+                | PlanError::InvalidQuery(_)
+        );
+        let mut message = match (&e.error, e.at_via) {
+            (
+                PlanError::GoalOutOfBounds {
+                    cell,
+                    width,
+                    height,
+                },
+                true,
+            ) => format!(
+                "via[{}] ({}, {}) is outside the {width} x {height} map",
+                e.leg, cell.x, cell.y
+            ),
+            (PlanError::GoalBlocked(cell), true) => {
+                format!("via[{}] ({}, {}) is a blocked cell", e.leg, cell.x, cell.y)
+            }
+            (error, _) if via > 0 && leg_failed => {
+                let from = match e.leg {
+                    0 => "the start".to_string(),
+                    leg => format!("via[{}]", leg - 1),
+                };
+                let to = match e.at_via {
+                    true => format!("via[{}]", e.leg),
+                    false => "the goal".into(),
+                };
+                let leg = format!("leg {} of {}", e.leg + 1, via + 1);
+                match error {
+                    PlanError::NoPath(_) => format!("{leg}: {to} cannot be reached from {from}"),
+                    error => format!("{leg} ({from} to {to}): {error}"),
+                }
+            }
+            (error, _) => error.to_string(),
+        };
+        if e.tolerance.is_some() {
+            let unit = self.frame.unit();
+            let (name, value, what) = match e.error {
+                PlanError::StartBlocked(_) => ("start_tolerance", self.start_tolerance, "free"),
+                PlanError::GoalBlocked(_) => ("goal_tolerance", self.goal_tolerance, "free"),
+                _ => ("goal_tolerance", self.goal_tolerance, "reachable free"),
+            };
+            message.push_str(&format!(
+                ", and no {what} cell lies within the {name} of {value} {unit}"
+            ));
+        }
+        ApiError::Route {
+            last_reached_index: (via > 0 && leg_failed).then(|| e.last_reached_index()),
+            at_via: e.at_via,
+            error: e.error,
+            message,
+        }
     }
 }
 

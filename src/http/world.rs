@@ -146,6 +146,17 @@ impl Endpoint {
 }
 
 impl Geometry {
+    /// What answers in metres for a request in `frame`: the map's frame for the world frame.
+    pub fn to_world(&self, frame: RequestFrame) -> Option<ToWorld<'_>> {
+        match frame {
+            RequestFrame::World => self.frame.as_ref().map(|frame| ToWorld {
+                frame,
+                height: self.height,
+            }),
+            RequestFrame::Cell => None,
+        }
+    }
+
     /// The map's frame, or 422 `no_frame` for a request that needs one (`what` says why).
     pub fn frame_for(&self, what: &str) -> Result<&Frame, ApiError> {
         self.frame.as_ref().ok_or_else(|| {
