@@ -226,6 +226,14 @@ async fn metres_need_a_frame_and_a_point_on_the_map() {
             "{body}"
         );
     }
+    // An inline map with a frame plans in metres too (and without one does not).
+    let inline = json!({"map": {"rows": box_map(), "resolution": RES, "origin": [-1.0, -1.0, 0.0]},
+        "frame": "world", "start": world_point(inside), "goal": world_point(frame.centre((19, 11)))});
+    let body = api.plan(&inline).await.ok(200);
+    check_path_world(&body, frame);
+    let mut bare = inline.clone();
+    bare["map"] = json!({"rows": box_map()});
+    api.plan(&bare).await.error(422, "no_frame");
     // The same map in cells: its edge is where it was, and a cell off it keeps its code.
     let edge = world(&framed, frame.centre((19, 11)), frame.world(-0.49, -0.49));
     api.plan(&edge).await.ok(200);
