@@ -1,6 +1,6 @@
 //! Plans in metres on real robot maps (`../shared/robot-maps/`): Nav2's depot, the TurtleBot3
-//! world (mostly unknown space) and Nav2's 2000 × 2000 planner-benchmark map, loaded with the
-//! Nav2 loader into the store and planned on over HTTP.
+//! world (mostly unknown space) and Nav2's 2000 × 2000 planner-benchmark map, uploaded as Nav2
+//! bundles (`POST /maps`, YAML and base64 image) and planned on over HTTP.
 //!
 //! Each answer is checked move by move against the loaded cells, its cost against the
 //! harness's textbook Dijkstra (on the two smaller maps), and its `path_world` against the
@@ -13,7 +13,7 @@ mod common;
 
 use common::*;
 use gridplan::grid::{Cell, Grid, MapData, MapLimits};
-use gridplan::maps::{load_nav2_file, MapFormat};
+use gridplan::maps::load_nav2_file;
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -63,23 +63,31 @@ fn world_point((x, y): (f64, f64)) -> Value {
     json!({"x": x, "y": y})
 }
 
-/// Loads `yaml` into the store; returns the map id, the cells and the test's placement.
-fn load(api: &Api, yaml: &str) -> (String, MapData, Placed) {
-    let data = load_nav2_file(&Path::new(DIR).join(yaml), &MapLimits::default())
-        .unwrap_or_else(|e| panic!("{yaml}: {e}"));
+/// Uploads the bundle `yaml` names; returns the map id, its cells (read by the Nav2 loader, which
+/// tests/robot_maps.rs holds to Nav2's own expectations) and the test's placement.
+async fn load(api: &Api, yaml: &str) -> (String, MapData, Placed) {
+    use base64::Engine;
+    let path = Path::new(DIR).join(yaml);
+    let data =
+        load_nav2_file(&path, &MapLimits::default()).unwrap_or_else(|e| panic!("{yaml}: {e}"));
     let placed = Placed::read(yaml, data.grid().height());
-    let (stored, _) = api
-        .state
-        .store
-        .insert_map(
-            data.clone(),
-            None,
-            Some(yaml.into()),
-            false,
-            MapFormat::Nav2,
-        )
-        .expect("stored");
-    (stored.id.clone(), data, placed)
+    let text = std::fs::read_to_string(&path).expect("the YAML");
+    let image = text
+        .lines()
+        .find_map(|l| l.strip_prefix("image:"))
+        .expect("an image key")
+        .trim();
+    let bytes = std::fs::read(path.parent().unwrap().join(image)).expect("the image");
+    let body = json!({"yaml": text, "name": yaml,
+        "image_base64": base64::engine::general_purpose::STANDARD.encode(bytes)});
+    let reply = api.post_json("/maps", &body).await;
+    let id = reply.ok(201)["id"].as_str().expect("an id").to_string();
+    assert_eq!(
+        id,
+        data.content_id(),
+        "{yaml}: the upload is the map the loader reads"
+    );
+    (id, data, placed)
 }
 
 /// The free cell nearest to `(x, y)` (in cells), scanning outward.
@@ -139,7 +147,7 @@ async fn plan_in_metres(
 async fn plans_in_metres_on_the_depot_and_the_turtlebot3_world() {
     let api = Api::default_config();
     for yaml in ["depot.yaml", "turtlebot3_world/map.yaml"] {
-        let (id, data, placed) = load(&api, yaml);
+        let (id, data, placed) = load(&api, yaml).await;
         let grid = data.grid();
         let start = free_near(grid, (grid.width() as i64 / 2, grid.height() as i64 / 2));
         let (goal, best) = farthest_reachable(grid, start);
@@ -152,7 +160,7 @@ async fn plans_in_metres_on_the_depot_and_the_turtlebot3_world() {
 #[tokio::test]
 async fn unknown_space_is_refused_snapped_out_of_or_allowed() {
     let api = Api::default_config();
-    let (id, data, placed) = load(&api, "turtlebot3_world/map.yaml");
+    let (id, data, placed) = load(&api, "turtlebot3_world/map.yaml").await;
     let grid = data.grid();
     let unknown = data.unknown().expect("unknown cells");
     let start = free_near(grid, (192, 192));
@@ -196,7 +204,7 @@ async fn unknown_space_is_refused_snapped_out_of_or_allowed() {
 #[tokio::test]
 async fn a_75_metre_plan_on_the_planner_benchmark_map() {
     let api = Api::default_config();
-    let (id, data, placed) = load(&api, "100by100_10.yaml");
+    let (id, data, placed) = load(&api, "100by100_10.yaml").await;
     let grid = data.grid();
     assert_eq!((grid.width(), grid.height()), (2000, 2000));
     // (12.5 m, 12.5 m) to (65.5 m, 65.5 m): 75 m as the crow flies.
