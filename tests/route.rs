@@ -467,3 +467,20 @@ fn an_unknown_goal_snaps_unless_unknown_space_is_allowed() {
     assert_eq!(planned.plan.path.last(), Some(&goal));
     assert_eq!(planned.legs[0].snapped_goal, None);
 }
+
+#[test]
+fn tolerances_that_are_not_distances_are_none() {
+    let grid = rooms();
+    for tolerance in [f64::NAN, -1.0, f64::NEG_INFINITY] {
+        let mut r = Route::new(Query::new(Cell::new(4, 0), Cell::new(4, 1)));
+        r.start_tolerance = tolerance;
+        r.goal_tolerance = tolerance;
+        let e = plan_route(&grid, &r, &mut Scratch::default(), &Stop::never()).unwrap_err();
+        assert_eq!(e.error, PlanError::StartBlocked(Cell::new(4, 0)));
+        assert_eq!(e.tolerance, None, "{tolerance}");
+        r.start = RoutePoint::cell(Cell::new(0, 0));
+        let e = plan_route(&grid, &r, &mut Scratch::default(), &Stop::never()).unwrap_err();
+        assert_eq!(e.error, PlanError::GoalBlocked(Cell::new(4, 1)));
+        assert_eq!(e.tolerance, None, "{tolerance}");
+    }
+}

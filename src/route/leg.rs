@@ -54,12 +54,23 @@ pub(super) fn snap_start(grid: &Grid, route: &Route) -> Result<(Cell, Option<Sna
         at_via: false,
         tolerance,
     };
-    if route.start_tolerance <= 0.0 {
+    let tolerance = as_radius(route.start_tolerance);
+    if tolerance == 0.0 {
         return Err(blocked(None));
     }
-    match nearest(grid, start, route.start_tolerance, |c| grid.is_free(c)) {
+    match nearest(grid, start, tolerance, |c| grid.is_free(c)) {
         Some((cell, distance)) => Ok((cell, Some(Snap { cell, distance }))),
-        None => Err(blocked(Some(route.start_tolerance))),
+        None => Err(blocked(Some(tolerance))),
+    }
+}
+
+/// A tolerance as a search radius: negative or NaN is none (the HTTP edge refuses them; the
+/// core must not scan the whole map for them).
+fn as_radius(tolerance: f64) -> f64 {
+    if tolerance > 0.0 {
+        tolerance
+    } else {
+        0.0
     }
 }
 
@@ -73,7 +84,7 @@ pub(super) fn plan_leg(
     stop: &Stop,
 ) -> Result<PlannedLeg, LegError> {
     let grid = map.grid();
-    let tolerance = route.goal_tolerance.max(0.0);
+    let tolerance = as_radius(route.goal_tolerance);
     let closest = route.on_unreachable == super::OnUnreachable::Closest;
     let snapping = tolerance > 0.0 || closest;
     // How far from the goal a cell may lie: beyond the tolerance only for the closest cell.
