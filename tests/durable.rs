@@ -47,6 +47,11 @@ struct Server {
 impl Server {
     /// Starts the server (its log in `log_name`) and waits until `/readyz` answers 200.
     async fn start(ws: &Workspace, log_name: &str) -> Self {
+        Self::start_with(ws, log_name, &[]).await
+    }
+
+    /// [`start`](Self::start) with more command-line arguments.
+    async fn start_with(ws: &Workspace, log_name: &str, extra: &[&str]) -> Self {
         let addr: SocketAddr = TcpListener::bind("127.0.0.1:0")
             .and_then(|l| l.local_addr())
             .expect("a free loopback port");
@@ -60,6 +65,7 @@ impl Server {
             .arg(ws.0.join("maps"))
             .arg("--data-dir")
             .arg(ws.data())
+            .args(extra)
             .env_remove("GRIDPLAN_DATA_DIR")
             .env("RUST_LOG", "info")
             .stdin(Stdio::null())
@@ -176,6 +182,72 @@ async fn an_upload_survives_sigkill_and_a_restart() {
     // And a graceful stop keeps it as well.
     let server = Server::start(&ws, "third.log").await;
     server.socket.plan(&plan_request(&id)).await.ok(200);
+}
+
+/// A 200 × 200 map with a pattern of obstacles that `seed` shifts: about 0.7 MB with its jump
+/// table, so that a 1 MB cache holds one of them and not two.
+fn square(seed: usize) -> Vec<String> {
+    (0..200)
+        .map(|y| {
+            (0..200)
+                .map(|x| {
+                    if (x * 7 + y * 13 + seed) % 23 == 0 {
+                        '@'
+                    } else {
+                        '.'
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[tokio::test]
+async fn a_durable_map_the_cache_evicted_is_read_back_on_request() {
+    let ws = Workspace::new("evict");
+    let server = Server::start_with(&ws, "server.log", &["--cache-bytes", "1000000"]).await;
+    let (first_rows, second_rows) = (square(1), square(2));
+    let (_, first) = upload(&server.socket, &first_rows, Some("first")).await;
+    let (_, second) = upload(&server.socket, &second_rows, None).await;
+    let listed = server.socket.get("/maps").await.ok(200);
+    let ids: Vec<&str> = listed["maps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["id"].as_str().unwrap())
+        .collect();
+    assert!(
+        !ids.contains(&first.as_str()),
+        "the budget evicts the first map: {ids:?}"
+    );
+    assert!(ids.contains(&second.as_str()));
+
+    // Evicted from the cache, not lost: a plan and the metadata read it back from the folder.
+    let request = json!({"map_id": first, "start": {"x": 1, "y": 1}, "goal": {"x": 198, "y": 198}});
+    let plan = server.socket.plan(&request).await.ok(200);
+    assert!(plan["stats"]["path_cost"].as_f64().unwrap() > 197.0);
+    let info = server.socket.get(&format!("/maps/{first}")).await.ok(200);
+    assert_eq!(info["name"], "first", "with its name");
+    assert!(server
+        .log_text()
+        .contains("read a durable map back into the cache"));
+
+    // A deleted map is gone from both, and an id never uploaded stays 404.
+    let deleted = server
+        .socket
+        .send("DELETE", &format!("/maps/{first}"), None)
+        .await;
+    assert_eq!(deleted.status, 204);
+    server
+        .socket
+        .plan(&request)
+        .await
+        .error(404, "map_not_found");
+    server
+        .socket
+        .get("/maps/0123456789abcdef")
+        .await
+        .error(404, "map_not_found");
 }
 
 #[tokio::test]

@@ -2,6 +2,7 @@
 //! `nav2_map_saver` would write, ready for a robot's map_server or to be uploaded again.
 
 use super::error::{ApiError, ErrorBody};
+use super::lookup::stored_map;
 use super::maps::MapId;
 use super::AppState;
 use crate::exec::run_blocking;
@@ -111,10 +112,7 @@ pub async fn get_map_image(
     query: Result<Query<ExportQuery>, QueryRejection>,
 ) -> Result<Response, ApiError> {
     let (kind, mode) = ExportQuery::read(query)?;
-    let map = state
-        .store
-        .get(&id)
-        .ok_or_else(|| ApiError::MapNotFound(id.clone()))?;
+    let map = stored_map(&state, id.clone()).await?;
     // Encoding a large map takes tens of milliseconds.
     let image = run_blocking(move || export_image(&map.prepared.parts(), mode, kind)).await?;
     let file = format!("{}.{}", file_stem(&id), kind.extension());
@@ -150,10 +148,7 @@ pub async fn get_map_yaml(
     query: Result<Query<ExportQuery>, QueryRejection>,
 ) -> Result<Response, ApiError> {
     let (kind, mode) = ExportQuery::read(query)?;
-    let map = state
-        .store
-        .get(&id)
-        .ok_or_else(|| ApiError::MapNotFound(id.clone()))?;
+    let map = stored_map(&state, id.clone()).await?;
     let Some(frame) = map.prepared.frame() else {
         return Err(ApiError::NoFrame(format!(
             "map {} has no frame (resolution and origin), which a Nav2 map YAML needs; \

@@ -1,13 +1,13 @@
 //! `/maps`: upload, list, inspect and delete maps.
 
 use super::error::{ApiError, ErrorBody};
+use super::lookup::{build_table_later, stored_map};
 use super::map_forms::{BundleParts, MapUploadJson};
 use super::map_upload::read_upload;
 use super::AppState;
 use crate::exec::run_blocking;
 use crate::grid::{shorten, Frame};
 use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
-use crate::search::PreparedMap;
 use axum::extract::{FromRequestParts, Path, Request, State};
 use axum::http::request::Parts;
 use axum::http::StatusCode;
@@ -185,11 +185,9 @@ pub async fn create_map(
         Inserted::Existing => StatusCode::OK,
     };
     let grid = map.prepared.grid();
-    if inserted == Inserted::Created && PreparedMap::defers_table(grid) {
+    if inserted == Inserted::Created {
         // A large map's jump table is built after this answer (`jps` scans online meanwhile).
-        let store = state.store.clone();
-        let stored = map.clone();
-        tokio::spawn(run_blocking(move || store.complete_jump_table(&stored)));
+        build_table_later(&state, &map);
     }
     tracing::info!(map_id = %map.id, width = grid.width(), height = grid.height(), format = map.format.name(), ?inserted, "map uploaded");
     Ok((status, Json(MapInfo::from(&*map))))
@@ -239,7 +237,7 @@ pub async fn get_map(
     State(state): State<AppState>,
     MapId(id): MapId,
 ) -> Result<Json<MapInfo>, ApiError> {
-    let map = state.store.get(&id).ok_or(ApiError::MapNotFound(id))?;
+    let map = stored_map(&state, id).await?;
     Ok(Json(MapInfo::from(&*map)))
 }
 

@@ -9,6 +9,7 @@ pub mod connection_metrics;
 pub mod error;
 mod health;
 pub mod limits;
+mod lookup;
 pub mod map_export;
 pub mod map_forms;
 mod map_upload;

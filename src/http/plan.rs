@@ -2,6 +2,7 @@
 
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
+use super::lookup::stored_map;
 pub use super::plan_request::CreatePlanRequest;
 use super::plan_request::{query_settings, RouteRequest};
 pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
@@ -260,10 +261,7 @@ async fn locate_map(
     request: &mut CreatePlanRequest,
 ) -> Result<Located, ApiError> {
     match (request.map_id.take(), request.map.take()) {
-        (Some(id), None) => match state.store.get(&id) {
-            None => Err(ApiError::MapNotFound(id)),
-            Some(map) => Ok(Located::Stored(map)),
-        },
+        (Some(id), None) => Ok(Located::Stored(stored_map(state, id).await?)),
         (None, Some(map)) => {
             // Inline maps are parsed for one request and dropped: a smaller limit of their own.
             let mut limits = state.limits();

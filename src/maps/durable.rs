@@ -22,8 +22,8 @@
 //! id against its content; anything it cannot trust is skipped with a logged error.
 //!
 //! The disk is the record and the cache the cache: a durable map evicted from the cache stays on
-//! disk and comes back at the next start-up (or at once when it is uploaded again); it is not
-//! reloaded on a cache miss. Only a delete removes it from the folder.
+//! disk, and a request for it reads it back ([`read_through`]), so an upload answered 201 stays
+//! plannable whatever the cache evicts. Only a delete removes it from the folder.
 
 use super::{load_nav2_file, Inserted, MapFormat, MapStore, StoreError, StoredMap};
 use crate::grid::{export_image, export_yaml, parse_movingai, ExportMode, ImageKind};
@@ -32,6 +32,7 @@ use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// The extension of a durable Moving AI map file.
 const MAP_EXT: &str = "map";
@@ -94,6 +95,21 @@ impl DataDir {
     /// Whether map `id` is on disk.
     pub fn contains(&self, id: &str) -> bool {
         is_valid_id(id) && (self.file(id, MAP_EXT).is_file() || self.file(id, YAML_EXT).is_file())
+    }
+
+    /// Reads map `id` back, checking its id against its content: `None` when it is not on
+    /// disk, `Some(Err(reason))` when its file cannot be trusted. Blocking.
+    pub fn load(&self, id: &str, limits: &MapLimits) -> Option<Result<Loaded, String>> {
+        if !is_valid_id(id) {
+            return None;
+        }
+        let (path, ext) = [
+            (self.file(id, YAML_EXT), YAML_EXT),
+            (self.file(id, MAP_EXT), MAP_EXT),
+        ]
+        .into_iter()
+        .find(|(path, _)| path.is_file())?;
+        Some(self.load_one(&path, id, ext, limits))
     }
 
     /// Writes map `id` (and its name and format) atomically and durably. Blocking: call it off
@@ -353,6 +369,45 @@ pub async fn remove_durably(store: &MapStore, id: &str) -> Result<bool, StorageE
         tracing::error!(map_id = %id, error = %e, "cannot remove the map from the data directory");
     }
     removed
+}
+
+/// Map `id` from the cache or, on a miss, from the data folder (cached again as an ordinary
+/// upload): a durable map the cache evicted is served again. `None` when neither has it, or the
+/// file cannot be trusted (logged). A large map comes back without its jump table, as an upload
+/// does ([`MapStore::complete_jump_table`] adds it). Blocking: it may read a file.
+pub fn read_through(store: &MapStore, id: &str, limits: &MapLimits) -> Option<Arc<StoredMap>> {
+    if let Some(map) = store.get(id) {
+        return Some(map);
+    }
+    let dir = store.data_dir()?;
+    let loaded = match dir.load(id, limits)? {
+        Ok(loaded) => loaded,
+        Err(reason) => {
+            tracing::error!(map_id = %crate::grid::shorten(id), %reason, "cannot read back a durable map");
+            return None;
+        }
+    };
+    let Loaded {
+        map,
+        id,
+        name,
+        format,
+    } = loaded;
+    match store.insert_map(map, Some(id.clone()), name, false, format) {
+        Ok((map, _)) => {
+            // A delete that removed the file while it was being read must win.
+            if !dir.contains(&id) {
+                store.remove(&id);
+                return None;
+            }
+            tracing::info!(map_id = %id, "read a durable map back into the cache");
+            Some(map)
+        }
+        Err(e) => {
+            tracing::error!(map_id = %id, error = %e, "durable map does not fit the cache");
+            None
+        }
+    }
 }
 
 /// Loads the folder's maps into `store` as ordinary uploads (evictable, unpinned). A map that

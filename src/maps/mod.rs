@@ -19,7 +19,9 @@ mod preload;
 mod variant;
 
 pub use bundle_file::{load_nav2_file, BundleFileError};
-pub use durable::{persist_upload, reload, remove_durably, DataDir, Loaded, StorageError};
+pub use durable::{
+    persist_upload, read_through, reload, remove_durably, DataDir, Loaded, StorageError,
+};
 pub use format::MapFormat;
 pub use preload::{load_dir, PreloadError};
 pub use variant::{PendingVariant, Resolved, Variant};
