@@ -1,4 +1,4 @@
-//! The JSON map body of `POST /maps` (`rows` or `cells`): decoding and building the grid never
+//! The JSON map body of `POST /maps` (`rows` or `cells`, with an optional frame): decoding and building the grid never
 //! panic, and every error message stays short however long the input.
 #![no_main]
 
@@ -11,7 +11,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let limits = MapLimits { max_cells: 1 << 16 };
-    if let Err(e) = map.into_grid(&limits) {
+    if let Err(e) = map.into_map(&limits) {
         // Echoes of client input are bounded (about 100 characters each).
         assert!(
             e.to_string().len() < 1024,

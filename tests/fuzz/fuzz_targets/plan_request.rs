@@ -1,19 +1,22 @@
-//! The `POST /plan` body: decoding it and turning it into a core query never panics, and a query
-//! that converts also passes the core's own validation.
+//! The `POST /plan` body: decoding it and reading its settings and its points (both frames,
+//! via points, tolerances) never panic, and settings that convert also pass the core's own
+//! validation.
 #![no_main]
 
-use gridplan::http::plan_request::CreatePlanRequest;
-use gridplan::search::Query;
+use gridplan::http::plan_request::{query_settings, CreatePlanRequest, RouteRequest};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(request) = serde_json::from_slice::<CreatePlanRequest>(data) else {
         return;
     };
-    if let Ok(query) = Query::try_from(&request) {
+    if let Ok(query) = query_settings(&request) {
         assert!(
             query.validate().is_ok(),
-            "a converted query fails validation: {query:?}"
+            "converted settings fail validation: {query:?}"
         );
+    }
+    if let Ok(route) = RouteRequest::try_from(&request) {
+        assert!(route.start_tolerance >= 0.0 && route.goal_tolerance >= 0.0);
     }
 });
