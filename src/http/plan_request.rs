@@ -147,7 +147,8 @@ pub struct CreatePlanRequest {
     pub open_list: Option<String>,
     /// Post-processing: `none`, `collinear` (Eq. 14: drop the middle node of every collinear
     /// triple; adds `waypoints`) or `bezier` (collinear removal, then a cubic Bezier, Eq. 15, at
-    /// each turning point, shrunk wherever it would enter a blocked cell — checked exactly, touching an edge or a corner allowed; adds `smoothed`).
+    /// each turning point, shrunk wherever it would enter a blocked cell — checked exactly,
+    /// touching an edge or a corner allowed; adds `smoothed`).
     #[schema(example = "none")]
     pub smoothing: Option<String>,
     /// Robot radius in cells (default 0): obstacles are grown by it before planning, the paper's
