@@ -431,3 +431,57 @@ async fn ros_id(api: &Api) -> String {
         .unwrap()
         .to_string()
 }
+
+/// The Moving AI text may carry the frame too (`resolution` and `origin` header lines): the same
+/// cells and frame get the same id as the JSON form, and a half or bad frame is refused.
+#[tokio::test]
+async fn a_text_map_may_carry_a_frame_with_the_json_forms_id() {
+    let api = Api::default_config();
+    let text = "type octile\nheight 3\nwidth 5\nresolution 0.05\norigin 2.0 -3.5 1.0\nmap\n....@\n.@@..\n.....\n";
+    let from_text = api.post_text("/maps", text).await.ok(201);
+    assert_eq!(from_text["format"], "movingai");
+    assert_eq!(
+        from_text["frame"],
+        json!({"resolution": 0.05, "origin": {"x": 2.0, "y": -3.5, "yaw": 1.0}})
+    );
+    let json_form = json!({"rows": ["....@", ".@@..", "....."], "resolution": 0.05, "origin": [2.0, -3.5, 1.0]});
+    let from_json = api.post_json("/maps", &json_form).await.ok(200);
+    assert_eq!(from_json["id"], from_text["id"]);
+    // A plan in metres on it.
+    let plan = api
+        .plan(&json!({"map_id": from_text["id"], "frame": "world",
+            "start": {"x": 2.0 + 0.025 * 1.0_f64.cos() - 0.125 * 1.0_f64.sin(),
+                      "y": -3.5 + 0.025 * 1.0_f64.sin() + 0.125 * 1.0_f64.cos()},
+            "goal": {"x": 2.0 + 0.225 * 1.0_f64.cos() - 0.025 * 1.0_f64.sin(),
+                     "y": -3.5 + 0.225 * 1.0_f64.sin() + 0.025 * 1.0_f64.cos()}}))
+        .await
+        .ok(200);
+    assert_eq!(plan["path"][0], json!({"x": 0, "y": 0}));
+    assert_eq!(
+        plan["path"].as_array().unwrap().last().unwrap(),
+        &json!({"x": 4, "y": 2})
+    );
+
+    for (header, fault) in [
+        ("resolution 0.05\n", "both `resolution` and `origin`"),
+        ("origin 0 0 0\n", "both `resolution` and `origin`"),
+        ("resolution 0\norigin 0 0 0\n", "`resolution` must be"),
+        (
+            "resolution 0.05\norigin 0 0\n",
+            "`origin` takes three numbers",
+        ),
+        (
+            "resolution 0.05\norigin 0 0 x\n",
+            "`origin` must be a number",
+        ),
+        (
+            "resolution 0.05\nresolution 0.1\norigin 0 0 0\n",
+            "more than once",
+        ),
+    ] {
+        let text = format!("type octile\nheight 1\nwidth 2\n{header}map\n..\n");
+        let error = api.post_text("/maps", text).await.error(422, "invalid_map");
+        let message = error["message"].as_str().unwrap();
+        assert!(message.contains(fault), "{header:?}: {message}");
+    }
+}

@@ -30,7 +30,8 @@ pub use nav2::load_nav2;
 pub use nav2_export::{export_image, export_pixels, export_yaml, ExportMode, ImageKind};
 pub use nav2_yaml::{parse_map_yaml, MapYaml, Nav2Mode};
 pub use parse::{
-    parse_cells, parse_movingai, parse_rows, shorten, shorten_to, MapError, MapLimits, QUOTED_CHARS,
+    parse_cells, parse_movingai, parse_movingai_map, parse_rows, shorten, shorten_to, MapError,
+    MapLimits, QUOTED_CHARS,
 };
 pub use ros_grid::{from_ros_grid, quaternion_yaw, DEFAULT_LETHAL_THRESHOLD};
 

@@ -4,7 +4,7 @@
 //! Every parser checks the size against [`MapLimits`] before it reads a single row, so an
 //! oversized upload costs nothing beyond reading its header.
 
-use super::Grid;
+use super::{Frame, FrameError, Grid, MapData, Origin};
 use std::borrow::Cow;
 
 /// How many characters of a client's string an error message quotes back.
@@ -177,43 +177,92 @@ const MOVINGAI_TYPE: &str = "octile";
 /// characters. LF and CRLF line endings are accepted; trailing blank lines are ignored.
 ///
 /// Each header line may appear once (a repeated `height` has no right value to pick), and the
-/// `type`, when given, must be `octile`.
+/// `type`, when given, must be `octile`. The optional frame lines of
+/// [`parse_movingai_map`] are read and checked but not returned: scenario runs plan in cells.
 pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> {
+    parse_movingai_framed(text, limits).map(|(grid, _)| grid)
+}
+
+/// [`parse_movingai`] for an upload: the header may also place the map in the world with
+/// `resolution R` (metres per cell) and `origin X Y YAW` (the pose of the lower-left corner, as
+/// a Nav2 YAML's `origin`), both or neither — lines that Moving AI's own tools do not write.
+pub fn parse_movingai_map(text: &str, limits: &MapLimits) -> Result<MapData, MapError> {
+    let (grid, frame) = parse_movingai_framed(text, limits)?;
+    Ok(MapData::from_grid(grid).with_frame(frame))
+}
+
+fn parse_movingai_framed(
+    text: &str,
+    limits: &MapLimits,
+) -> Result<(Grid, Option<Frame>), MapError> {
     // One final line ending is a terminator, not an empty row.
     let text = text.strip_suffix('\n').unwrap_or(text);
     let mut lines = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l));
     let (mut kind, mut width, mut height) = (None, None, None);
+    let (mut resolution, mut origin) = (None, None);
     loop {
         let Some(line) = lines.next() else {
             return Err(MapError::header("header ends before the `map` line"));
         };
-        let mut words = line.split_whitespace();
-        match (words.next(), words.next(), words.next()) {
-            (Some("type"), Some(v), None) => {
-                set_once(&mut kind, "type", v)?;
-                if v != MOVINGAI_TYPE {
+        let words: Vec<&str> = line.split_whitespace().take(5).collect();
+        match words.as_slice() {
+            ["type", v] => {
+                set_once(&mut kind, "type", *v)?;
+                if *v != MOVINGAI_TYPE {
                     return Err(MapError::header(format!(
                         "map type {:?} is not supported (expected `type {MOVINGAI_TYPE}`)",
                         shorten(v)
                     )));
                 }
             }
-            (Some("height"), Some(v), None) => {
-                set_once(&mut height, "height", parse_dimension("height", v)?)?
+            ["height", v] => set_once(&mut height, "height", parse_dimension("height", v)?)?,
+            ["width", v] => set_once(&mut width, "width", parse_dimension("width", v)?)?,
+            ["resolution", v] => set_once(
+                &mut resolution,
+                "resolution",
+                parse_number("resolution", v)?,
+            )?,
+            ["origin", x, y, yaw] => {
+                let origin_value = Origin {
+                    x: parse_number("origin", x)?,
+                    y: parse_number("origin", y)?,
+                    yaw: parse_number("origin", yaw)?,
+                };
+                set_once(&mut origin, "origin", origin_value)?
             }
-            (Some("width"), Some(v), None) => {
-                set_once(&mut width, "width", parse_dimension("width", v)?)?
+            ["origin", ..] => {
+                return Err(MapError::header(format!(
+                    "`origin` takes three numbers, x y yaw; got {:?}",
+                    shorten(line)
+                )))
             }
-            (Some("map"), None, None) => break,
-            (None, _, _) => {}
+            ["map"] => break,
+            [] => {}
             _ => {
                 return Err(MapError::header(format!(
-                    "unexpected header line {:?} (expected `type`, `height`, `width`, `map`)",
+                    "unexpected header line {:?} (expected `type`, `height`, `width`, \
+                     `resolution`, `origin`, `map`)",
                     shorten(line)
                 )))
             }
         }
     }
+    let frame = match (resolution, origin) {
+        (None, None) => None,
+        (Some(resolution), Some(origin)) => Some(Frame::new(resolution, origin).map_err(|e| {
+            MapError::header(match e {
+                FrameError::Resolution(r) => format!(
+                    "`resolution` must be a finite number of metres per cell above 0, got {r}"
+                ),
+                FrameError::Origin(..) => "`origin` must be three finite numbers".to_string(),
+            })
+        })?),
+        _ => {
+            return Err(MapError::header(
+                "give both `resolution` and `origin`, or neither",
+            ))
+        }
+    };
     let (Some(width), Some(height)) = (width, height) else {
         return Err(MapError::header("header lacks `height` or `width`"));
     };
@@ -241,7 +290,16 @@ pub fn parse_movingai(text: &str, limits: &MapLimits) -> Result<Grid, MapError> 
             format!("the header says {height} rows but the map has {rows}"),
         ));
     }
-    Ok(grid)
+    Ok((grid, frame))
+}
+
+fn parse_number(name: &str, value: &str) -> Result<f64, MapError> {
+    value.parse::<f64>().map_err(|_| {
+        MapError::header(format!(
+            "`{name}` must be a number, got {:?}",
+            shorten(value)
+        ))
+    })
 }
 
 /// Stores a header value, refusing a second line for the same key.

@@ -10,7 +10,7 @@ use super::error::ApiError;
 use super::map_forms::{BundleJson, OccupancyGridJson};
 use super::types::MapJson;
 use crate::grid::MapLimits;
-use crate::grid::{load_nav2, parse_map_yaml, parse_movingai, shorten, MapData, MapError};
+use crate::grid::{load_nav2, parse_map_yaml, parse_movingai_map, shorten, MapData, MapError};
 use crate::maps::MapFormat;
 use axum::body::Bytes;
 use axum::extract::multipart::MultipartError;
@@ -195,11 +195,7 @@ impl Upload {
             Upload::Text(body) => {
                 let text = std::str::from_utf8(&body)
                     .map_err(|_| ApiError::InvalidRequest("the map text is not UTF-8".into()))?;
-                Ok((
-                    parse_movingai(text, limits)?.into(),
-                    None,
-                    MapFormat::MovingAi,
-                ))
+                Ok((parse_movingai_map(text, limits)?, None, MapFormat::MovingAi))
             }
             Upload::Bundle { yaml, image, name } => {
                 let yaml = parse_map_yaml(&yaml)?;

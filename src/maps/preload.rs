@@ -1,7 +1,7 @@
 //! Loading the `*.map` files and `*.yaml` Nav2 bundles of a folder at start-up.
 
 use super::{load_nav2_file, BundleFileError, MapFormat, MapStore};
-use crate::grid::{parse_movingai, MapData, MapLimits};
+use crate::grid::{parse_movingai_map, MapLimits};
 use std::path::{Path, PathBuf};
 
 /// Why the preload failed; the server refuses to start rather than serve a partial set.
@@ -83,11 +83,11 @@ pub fn load_dir(
             (load_nav2_file(&path, limits)?, MapFormat::Nav2)
         } else {
             let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-            let grid = parse_movingai(&text, limits).map_err(|source| PreloadError::Map {
+            let data = parse_movingai_map(&text, limits).map_err(|source| PreloadError::Map {
                 path: path.clone(),
                 source,
             })?;
-            (MapData::from_grid(grid), MapFormat::MovingAi)
+            (data, MapFormat::MovingAi)
         };
         // Pinned maps bypass the budget, so inserting one cannot fail.
         let (map, _) = store
