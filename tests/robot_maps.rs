@@ -262,3 +262,25 @@ fn sixteen_bit_grey_and_alpha_images_read_as_nav2_reads_them() {
         [-1, 100]
     );
 }
+
+#[test]
+fn palette_pngs_read_their_colours_and_transparency_as_nav2_does() {
+    // Indices 0..4: white, black, pure green (luma 149: p = 0.416, unknown), Nav2's unknown grey
+    // 205, and white made transparent by the tRNS chunk (alpha 0: unknown).
+    let mut png_bytes = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut png_bytes, 5, 1);
+        encoder.set_color(png::ColorType::Indexed);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_palette(vec![
+            255, 255, 255, 0, 0, 0, 0, 255, 0, 205, 205, 205, 255, 255, 255,
+        ]);
+        encoder.set_trns(vec![255, 255, 255, 255, 0]);
+        let mut writer = encoder.write_header().unwrap();
+        writer.write_image_data(&[0, 1, 2, 3, 4]).unwrap();
+    }
+    assert_eq!(
+        values(&crafted(&png_bytes, "trinary", "0", 0.65, 0.196)),
+        [0, 100, -1, -1, -1]
+    );
+}
