@@ -324,6 +324,23 @@ async fn timeouts_close_silent_idle_stalled_and_half_sent_connections() {
         assert!(body["message"].as_str().unwrap().contains("body"), "{body}");
         assert_eq!(reply.header("connection"), Some("close"));
     };
+    let half_multipart = async {
+        // A Nav2 bundle upload whose image part never ends: the same 408, not a 400.
+        let conn = Conn::connect(addr).await.unwrap();
+        conn.write(
+            b"POST /maps HTTP/1.1\r\nHost: 127.0.0.1\r\n\
+              Content-Type: multipart/form-data; boundary=XyZ\r\nContent-Length: 5000\r\n\r\n\
+              --XyZ\r\nContent-Disposition: form-data; name=\"image\"; filename=\"m.pgm\"\r\n\r\nP5\n",
+        )
+        .await
+        .unwrap();
+        let Heard::Closed(raw) = conn.listen(PATIENCE).await else {
+            panic!("a half-sent multipart body is never answered");
+        };
+        let reply = parse_response(&raw);
+        let body = reply.error(408, "request_timeout");
+        assert!(body["message"].as_str().unwrap().contains("body"), "{body}");
+    };
     let stalled = async {
         // Answers asked for and never read, with a small receive buffer: hyper's writes are
         // refused, and the connection is closed after the idle timeout.
@@ -343,7 +360,14 @@ async fn timeouts_close_silent_idle_stalled_and_half_sent_connections() {
         .await;
         assert!(matches!(conn.listen(PATIENCE).await, Heard::Closed(_)));
     };
-    tokio::join!(silent, half_head, kept_alive, half_body, stalled);
+    tokio::join!(
+        silent,
+        half_head,
+        kept_alive,
+        half_body,
+        half_multipart,
+        stalled
+    );
     let samples = metrics(&server.socket).await;
     let closed = |reason: &str| {
         metric(
@@ -353,9 +377,10 @@ async fn timeouts_close_silent_idle_stalled_and_half_sent_connections() {
     };
     assert!(closed("header_timeout") >= 2.0, "{samples:?}");
     assert!(closed("idle_timeout") >= 1.0, "{samples:?}");
+    // The two late bodies (JSON and multipart); the half head's 408 is the server's own.
     assert_eq!(
         metric(&samples, "gridplan_errors_total{code=\"request_timeout\"}"),
-        1.0
+        2.0
     );
 }
 

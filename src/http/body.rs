@@ -31,11 +31,11 @@ pub fn read_body(body: Result<Bytes, BytesRejection>, limit: usize) -> Result<By
     })
 }
 
-/// The [`BodyTimeout`] behind `rejection`, if that is why the body could not be read: axum
-/// wraps the body's error once or twice on its way to the extractor, so the whole chain of
-/// sources is searched.
-fn timed_out(rejection: &BytesRejection) -> Option<BodyTimeout> {
-    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(rejection);
+/// The [`BodyTimeout`] behind `error`, if that is why the body could not be read: axum (and
+/// multer, for multipart bodies) wrap the body's error once or twice on its way to the
+/// extractor, so the whole chain of sources is searched.
+pub fn timed_out(error: &(dyn std::error::Error + 'static)) -> Option<BodyTimeout> {
+    let mut cause = Some(error);
     while let Some(error) = cause {
         if let Some(timeout) = error.downcast_ref::<BodyTimeout>() {
             return Some(*timeout);

@@ -5,7 +5,7 @@
 //! O(cells) — decoding, parsing, building the grid — runs in [`Upload::into_map`] on the blocking
 //! threads.
 
-use super::body::{parse_json, read_body};
+use super::body::{parse_json, read_body, timed_out, BodyTimeout};
 use super::error::ApiError;
 use super::map_forms::{BundleJson, OccupancyGridJson};
 use super::types::MapJson;
@@ -88,6 +88,8 @@ async fn read_multipart(request: Request, limit: usize) -> Result<Upload, ApiErr
     let malformed = |e: MultipartError| {
         if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::PayloadTooLarge(limit)
+        } else if let Some(BodyTimeout(ms)) = timed_out(&e) {
+            ApiError::RequestTimeout { part: "body", ms }
         } else {
             ApiError::InvalidRequest(format!(
                 "the multipart body is malformed: {}",
