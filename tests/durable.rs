@@ -251,6 +251,22 @@ async fn a_durable_map_the_cache_evicted_is_read_back_on_request() {
 }
 
 #[tokio::test]
+async fn a_durable_map_too_large_for_the_cache_now_is_507_not_404() {
+    let ws = Workspace::new("tight");
+    let server = Server::start(&ws, "first.log").await;
+    let (_, id) = upload(&server.socket, &square(1), None).await;
+    server.terminate();
+    // Restarted with a cache too small for it: it stays on disk, and asking for it says why.
+    let server = Server::start_with(&ws, "second.log", &["--cache-bytes", "100000"]).await;
+    server
+        .socket
+        .get(&format!("/maps/{id}"))
+        .await
+        .error(507, "cache_full");
+    assert!(ws.data().join(format!("{id}.map")).is_file(), "still on disk");
+}
+
+#[tokio::test]
 async fn a_delete_survives_a_restart() {
     let ws = Workspace::new("delete");
     let server = Server::start(&ws, "first.log").await;

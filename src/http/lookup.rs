@@ -4,12 +4,13 @@
 use super::error::ApiError;
 use super::AppState;
 use crate::exec::run_blocking;
-use crate::maps::{read_through, StoredMap};
+use crate::maps::{read_through, Inserted, StoredMap};
 use crate::search::PreparedMap;
 use std::sync::Arc;
 
 /// Map `id`, or 404 `map_not_found`. A cache hit answers at once; a miss reads the data folder
-/// on the blocking threads, when there is one.
+/// on the blocking threads, when there is one (507 `cache_full` when the map is there but does
+/// not fit the cache).
 pub(super) async fn stored_map(state: &AppState, id: String) -> Result<Arc<StoredMap>, ApiError> {
     if let Some(map) = state.store.get(&id) {
         return Ok(map);
@@ -20,9 +21,13 @@ pub(super) async fn stored_map(state: &AppState, id: String) -> Result<Arc<Store
     let store = state.store.clone();
     let limits = state.limits();
     let key = id.clone();
-    match run_blocking(move || read_through(&store, &key, &limits)).await? {
-        Some(map) => {
-            build_table_later(state, &map);
+    // On disk but too large for the cache as it is now: 507 `cache_full`, as for an upload.
+    match run_blocking(move || read_through(&store, &key, &limits)).await?? {
+        Some((map, inserted)) => {
+            // Only the request that put it back builds its table: one build, not one a reader.
+            if inserted == Inserted::Created {
+                build_table_later(state, &map);
+            }
             Ok(map)
         }
         None => Err(ApiError::MapNotFound(id)),

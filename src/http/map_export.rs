@@ -105,6 +105,7 @@ fn attachment(file: &str) -> HeaderValue {
             content(("image/x-portable-graymap"), ("image/png"))),
         (status = 400, description = "`invalid_request`: an unknown `format` or `mode`", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
+        (status = 507, description = "`cache_full`: with `--data-dir`, the map is on disk (evicted from the cache) but the cache cannot hold it now", body = ErrorBody),
     ))]
 pub async fn get_map_image(
     State(state): State<AppState>,
@@ -141,6 +142,7 @@ pub async fn get_map_image(
         (status = 400, description = "`invalid_request`: an unknown `format` or `mode`", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
         (status = 422, description = "`no_frame`: the map has no resolution and origin, which a Nav2 YAML needs", body = ErrorBody),
+        (status = 507, description = "`cache_full`: with `--data-dir`, the map is on disk (evicted from the cache) but the cache cannot hold it now", body = ErrorBody),
     ))]
 pub async fn get_map_yaml(
     State(state): State<AppState>,

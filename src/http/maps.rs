@@ -232,6 +232,7 @@ impl<S: Send + Sync> FromRequestParts<S> for MapId {
         (status = 200, description = "The map", body = MapInfo),
         (status = 400, description = "`invalid_request`: the id is not valid percent-encoded UTF-8", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
+        (status = 507, description = "`cache_full`: with `--data-dir`, the map is on disk (evicted from the cache) but the cache cannot hold it now", body = ErrorBody),
     ))]
 pub async fn get_map(
     State(state): State<AppState>,

@@ -64,6 +64,7 @@ const MAX_INFLATE: u32 = 64;
             example = json!({"code": "no_path", "message": "leg 2 of 2: the goal cannot be reached from via[0], and no reachable free cell lies within the goal_tolerance of 0.3 m",
                 "stats": {"expanded_nodes": 1834, "generated_nodes": 1900, "search_time_us": 210.5}, "last_reached_index": 0})),
         (status = 503, description = "`overloaded` (with `Retry-After`) or `shutting_down`", body = ErrorBody),
+        (status = 507, description = "`cache_full`: with `--data-dir`, the map is on disk (evicted from the cache) but the cache cannot hold it now", body = ErrorBody),
     ))]
 pub async fn create_plan(
     State(state): State<AppState>,

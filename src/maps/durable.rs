@@ -372,19 +372,29 @@ pub async fn remove_durably(store: &MapStore, id: &str) -> Result<bool, StorageE
 }
 
 /// Map `id` from the cache or, on a miss, from the data folder (cached again as an ordinary
-/// upload): a durable map the cache evicted is served again. `None` when neither has it, or the
-/// file cannot be trusted (logged). A large map comes back without its jump table, as an upload
-/// does ([`MapStore::complete_jump_table`] adds it). Blocking: it may read a file.
-pub fn read_through(store: &MapStore, id: &str, limits: &MapLimits) -> Option<Arc<StoredMap>> {
+/// upload): a durable map the cache evicted is served again, with [`Inserted::Created`] when
+/// this call put it back. `Ok(None)` when neither has it, or the file cannot be trusted
+/// (logged); [`StoreError::CacheFull`] when it is on disk but the cache cannot hold it now. A
+/// large map comes back without its jump table, as an upload does (the caller that put it back
+/// runs [`MapStore::complete_jump_table`]). Blocking: it may read a file.
+pub fn read_through(
+    store: &MapStore,
+    id: &str,
+    limits: &MapLimits,
+) -> Result<Option<(Arc<StoredMap>, Inserted)>, StoreError> {
+    // Another request may have read it back meanwhile.
     if let Some(map) = store.get(id) {
-        return Some(map);
+        return Ok(Some((map, Inserted::Existing)));
     }
-    let dir = store.data_dir()?;
-    let loaded = match dir.load(id, limits)? {
-        Ok(loaded) => loaded,
-        Err(reason) => {
+    let Some(dir) = store.data_dir() else {
+        return Ok(None);
+    };
+    let loaded = match dir.load(id, limits) {
+        None => return Ok(None),
+        Some(Ok(loaded)) => loaded,
+        Some(Err(reason)) => {
             tracing::error!(map_id = %crate::grid::shorten(id), %reason, "cannot read back a durable map");
-            return None;
+            return Ok(None);
         }
     };
     let Loaded {
@@ -393,21 +403,18 @@ pub fn read_through(store: &MapStore, id: &str, limits: &MapLimits) -> Option<Ar
         name,
         format,
     } = loaded;
-    match store.insert_map(map, Some(id.clone()), name, false, format) {
-        Ok((map, _)) => {
-            // A delete that removed the file while it was being read must win.
-            if !dir.contains(&id) {
-                store.remove(&id);
-                return None;
-            }
-            tracing::info!(map_id = %id, "read a durable map back into the cache");
-            Some(map)
-        }
-        Err(e) => {
-            tracing::error!(map_id = %id, error = %e, "durable map does not fit the cache");
-            None
-        }
+    let (map, inserted) = store
+        .insert_map(map, Some(id.clone()), name, false, format)
+        .inspect_err(
+            |e| tracing::error!(map_id = %id, error = %e, "durable map does not fit the cache"),
+        )?;
+    // A delete that removed the file while it was being read must win.
+    if !dir.contains(&id) {
+        store.remove(&id);
+        return Ok(None);
     }
+    tracing::info!(map_id = %id, "read a durable map back into the cache");
+    Ok(Some((map, inserted)))
 }
 
 /// Loads the folder's maps into `store` as ordinary uploads (evictable, unpinned). A map that

@@ -355,6 +355,10 @@ impl MapStore {
     /// map was deleted, evicted or already completed meanwhile. Blocking: run it off the async
     /// threads, after answering the upload.
     pub fn complete_jump_table(&self, map: &Arc<StoredMap>) {
+        // A map deleted, evicted or completed meanwhile is not worth the build.
+        if !self.holds(map) {
+            return;
+        }
         let Some(prepared) = map.prepared.with_jump_table() else {
             return;
         };
@@ -395,6 +399,14 @@ impl MapStore {
             },
         );
         tracing::info!(map_id = %map.id, build_ms, "{outcome}");
+    }
+
+    /// Whether the store holds this very map (not a later one with its id).
+    fn holds(&self, map: &Arc<StoredMap>) -> bool {
+        self.lock()
+            .maps
+            .get(&map.id)
+            .is_some_and(|slot| Arc::ptr_eq(&slot.map, map))
     }
 
     /// Removes an uploaded map and its variants. Plans holding it finish normally. A pinned
