@@ -263,7 +263,10 @@ async fn a_durable_map_too_large_for_the_cache_now_is_507_not_404() {
         .get(&format!("/maps/{id}"))
         .await
         .error(507, "cache_full");
-    assert!(ws.data().join(format!("{id}.map")).is_file(), "still on disk");
+    assert!(
+        ws.data().join(format!("{id}.map")).is_file(),
+        "still on disk"
+    );
 }
 
 #[tokio::test]
