@@ -104,19 +104,6 @@ async fn an_inline_map_on_plan_may_carry_a_frame() {
 /// Nav2's testmap as an OccupancyGrid: `g_valid_image_content` (lower-left first) with the
 /// pose ROS gives a yaw of 1.0.
 fn testmap_occupancy_grid() -> serde_json::Value {
-    #[rustfmt::skip]
-    let data: [i64; 100] = [
-          0,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-        100,100,100,100,  0,  0,100,100,100,  0,
-        100,100,100,100,  0,  0,100,100,100,  0,
-        100,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-        100,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-        100,  0,  0,  0,  0,  0,100,100,  0,  0,
-        100,  0,  0,  0,  0,  0,100,100,  0,  0,
-        100,  0,  0,  0,  0,  0,100,100,  0,  0,
-        100,  0,  0,  0,  0,  0,100,100,  0,  0,
-        100,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-    ];
     json!({
         "header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "map"},
         "info": {
@@ -129,7 +116,7 @@ fn testmap_occupancy_grid() -> serde_json::Value {
                 "orientation": {"x": 0.0, "y": 0.0, "z": 0.5f64.sin(), "w": 0.5f64.cos()}
             }
         },
-        "data": data.to_vec(),
+        "data": NAV2_TESTMAP.iter().map(|&v| i64::from(v)).collect::<Vec<_>>(),
     })
 }
 

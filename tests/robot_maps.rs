@@ -4,6 +4,9 @@
 //!
 //! Run: `cargo test --test robot_maps`.
 
+mod common;
+
+use common::NAV2_TESTMAP;
 use gridplan::grid::{load_nav2, occupancy, parse_map_yaml, Cell, CellCounts, MapData, MapLimits};
 use gridplan::maps::load_nav2_file;
 use std::path::Path;
@@ -23,21 +26,6 @@ fn values(map: &MapData) -> Vec<i8> {
         .map(|cell| occupancy(grid, map.unknown(), map.graded(), cell))
         .collect()
 }
-
-/// Nav2's `g_valid_image_content` (nav2_map_server/test/test_constants.cpp), lower-left first.
-#[rustfmt::skip]
-const NAV2_TESTMAP: [i8; 100] = [
-      0,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-    100,100,100,100,  0,  0,100,100,100,  0,
-    100,100,100,100,  0,  0,100,100,100,  0,
-    100,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-    100,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-    100,  0,  0,  0,  0,  0,100,100,  0,  0,
-    100,  0,  0,  0,  0,  0,100,100,  0,  0,
-    100,  0,  0,  0,  0,  0,100,100,  0,  0,
-    100,  0,  0,  0,  0,  0,100,100,  0,  0,
-    100,  0,  0,  0,  0,  0,  0,  0,  0,  0,
-];
 
 #[test]
 fn nav2s_test_map_loads_to_nav2s_grid_in_png_pgm_and_bmp() {

@@ -15,7 +15,8 @@
 //! - [`check`]: the move-by-move path checker and the plain reference Dijkstra;
 //! - [`curve_check`]: the exact (rational) judge of smoothed polylines against blocked cells;
 //! - [`planner`]: the tests' one door to the core planner;
-//! - [`robot`]: robot-map uploads (Nav2 bundles as multipart and JSON, the shared robot maps).
+//! - [`robot`]: robot-map uploads (Nav2 bundles as multipart and JSON, the shared robot maps)
+//!   and Nav2's expected grid for its test map.
 //!
 //! Each test binary uses a different subset, hence the `dead_code` and `unused_imports`
 //! allowances.
