@@ -8,6 +8,7 @@
 //! *padded index* is `(y + 1) * stride + (x + 1)` with `stride = width + 2`; planners work on
 //! padded indices throughout.
 
+mod cost_layer;
 mod frame;
 mod generate;
 mod inflate;
@@ -19,6 +20,7 @@ mod nav2_yaml;
 mod parse;
 mod ros_grid;
 
+pub use cost_layer::CostLayer;
 pub use frame::{Frame, FrameError, Origin};
 pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::{inflate, inflate_until};
