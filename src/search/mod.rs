@@ -21,6 +21,7 @@ mod query_options;
 mod reached;
 mod scratch;
 mod stop;
+mod theta_star;
 
 pub use adaptive::{AdaptiveWeight, ObstacleSums};
 pub use astar::Counts;

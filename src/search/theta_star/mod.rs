@@ -1,0 +1,349 @@
+//! Any-angle Lazy Theta* (Nash, Koenig & Tovey, AAAI 2010) with the cost model of Nav2's
+//! `nav2_theta_star_planner`, so that a Nav2 user gets the paths and parameters they know.
+//!
+//! # The objective (Nav2's, `nav2_theta_star_planner/README.md`, "Cost function")
+//! A path is a chain of straight segments between cell centres. A segment from `a` to `b` costs
+//! `w_euc_cost · |ab| + Σ w_traversal_cost · (26 + 0.9·c)² / 252²` over the cells `c` it enters
+//! (`theta_star.hpp` lines 208–233, `theta_star.cpp` lines 98–100 and 128–129); the heuristic
+//! is `w_heuristic_cost · |n goal|` (`theta_star.hpp` line 242), admissible and consistent because
+//! `w_heuristic_cost ≤ w_euc_cost`. Without a cost layer the traversal term is left out and the
+//! objective is `w_euc_cost · length`.
+//!
+//! # The search
+//! Lazy Theta*: a generated cell assumes line of sight to its generator's parent and is queued
+//! with that optimistic cost; when it is popped the segment is walked (see [`line_of_sight`]).
+//! If the segment is blocked, or dearer than assumed, the cell takes the best of it and its
+//! expanded neighbours; if that is dearer than the key it was popped with, it goes back into
+//! the open list with its exact cost instead of being expanded out of order (only a segment
+//! through graded cells can be dearer than assumed, so on free space this never happens).
+//! Expanded cells are never reopened.
+//!
+//! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
+//! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
+//! (Nav2's neighbour generation, `theta_star.cpp` line 116, cuts corners; its line of sight does
+//! not); and the cost of the start cell, a constant Nav2 adds to every `g` (line 51), is not part
+//! of [`ThetaFound::cost`].
+//!
+//! Not optimal: any-angle search on a grid can miss the shortest polyline, but a Theta* path is
+//! never longer than the 8-neighbour path of the same search, and in practice much shorter.
+
+#![cfg_attr(not(test), allow(dead_code))] // wired into `plan` and HTTP by the search owner
+
+mod line_of_sight;
+mod scratch;
+#[cfg(test)]
+mod tests;
+#[cfg(test)]
+mod timing;
+
+pub use scratch::ThetaScratch;
+
+use super::astar::Counts;
+use super::moves::{MoveTable, Neighborhood};
+use super::stop::{Stop, StopReason};
+use crate::grid::{Cell, CostLayer, Grid};
+use line_of_sight::{segment_units, walk, Geometric, Nav2Costs, Point, Traversal};
+use scratch::Open;
+
+/// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ThetaParams {
+    /// Weight of a segment's length (Nav2's default 1.0).
+    pub w_euc_cost: f64,
+    /// Weight of the cost of the cells a segment enters (Nav2's default 2.0).
+    pub w_traversal_cost: f64,
+    /// Weight of the Euclidean distance to the goal; Nav2 fixes it at `min(w_euc_cost, 1)` so
+    /// that the heuristic stays admissible, and a larger value trades path quality for speed.
+    pub w_heuristic_cost: f64,
+}
+
+impl ThetaParams {
+    /// Nav2's parameters from its two user-facing weights, `w_heuristic_cost` derived as Nav2
+    /// derives it (`parameter_handler.cpp`, line 50).
+    pub fn with_weights(w_euc_cost: f64, w_traversal_cost: f64) -> Self {
+        Self {
+            w_euc_cost,
+            w_traversal_cost,
+            w_heuristic_cost: w_euc_cost.min(1.0),
+        }
+    }
+}
+
+impl Default for ThetaParams {
+    fn default() -> Self {
+        Self::with_weights(1.0, 2.0)
+    }
+}
+
+/// A found any-angle path.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ThetaFound {
+    /// The corners from start to goal; consecutive ones see each other.
+    pub waypoints: Vec<Cell>,
+    /// Every cell the segments cross, from start to goal, each a legal 8-move from the one
+    /// before (Bresenham rasters of the segments).
+    pub cells: Vec<Cell>,
+    /// The objective (see the module doc).
+    pub cost: f64,
+    /// Length of the polyline through the waypoints, in cells.
+    pub length: f64,
+}
+
+/// What one Theta* search produced.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum ThetaOutcome {
+    /// A path.
+    Found(ThetaFound),
+    /// The goal cannot be reached.
+    Exhausted,
+    /// The search was stopped.
+    Stopped(StopReason),
+}
+
+/// Plans an any-angle path from `start` to `goal`, both free on-map cells.
+///
+/// - `costs`: Nav2-scale costs of the same map (width and height must equal the grid's); `None`
+///   plans geometrically.
+/// - `params`: Nav2's weights; all finite and non-negative, `w_euc_cost` positive.
+/// - `scratch`: reused memory; keep one per thread.
+/// - `stop`: polled every [`Stop::CHECK_EVERY`] expansions.
+///
+/// Complexity: O(n log n) heap work for n generated cells, plus one line-of-sight walk (at most
+/// the segment's length in cells) per popped cell; 16 bytes per padded cell of scratch.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn theta_star(
+    grid: &Grid,
+    costs: Option<&CostLayer>,
+    params: &ThetaParams,
+    start: Cell,
+    goal: Cell,
+    scratch: &mut ThetaScratch,
+    stop: &Stop,
+    counts: &mut Counts,
+) -> ThetaOutcome {
+    if start == goal {
+        return ThetaOutcome::Found(ThetaFound {
+            waypoints: vec![start],
+            cells: vec![start],
+            cost: 0.0,
+            length: 0.0,
+        });
+    }
+    let search = Search {
+        grid,
+        params,
+        stride: grid.stride(),
+        width: grid.width() as usize,
+        moves: MoveTable::new(grid, Neighborhood::Eight),
+        start: grid.padded_index(start),
+        goal: Point::at(grid.padded_index(goal), grid.stride()),
+    };
+    match costs {
+        None => search.run(&Geometric, scratch, stop, counts),
+        Some(layer) => {
+            debug_assert_eq!(
+                (layer.width(), layer.height()),
+                (grid.width(), grid.height())
+            );
+            let traversal = Nav2Costs::new(layer, params.w_traversal_cost);
+            search.run(&traversal, scratch, stop, counts)
+        }
+    }
+}
+
+/// One query's fixed inputs.
+struct Search<'a> {
+    grid: &'a Grid,
+    params: &'a ThetaParams,
+    stride: usize,
+    width: usize,
+    moves: MoveTable,
+    start: usize,
+    goal: Point,
+}
+
+impl Search<'_> {
+    /// The cost of the segment `from` → `to` whose traversal units are known.
+    #[inline(always)]
+    fn segment<T: Traversal>(&self, traversal: &T, from: Point, to: Point, units: u64) -> f64 {
+        let (dx, dy) = (from.x - to.x, from.y - to.y);
+        self.params.w_euc_cost * ((dx * dx + dy * dy) as f64).sqrt() + traversal.cost(units)
+    }
+
+    #[inline(always)]
+    fn heuristic(&self, p: Point) -> f64 {
+        let (dx, dy) = (p.x - self.goal.x, p.y - self.goal.y);
+        self.params.w_heuristic_cost * ((dx * dx + dy * dy) as f64).sqrt()
+    }
+
+    fn run<T: Traversal>(
+        &self,
+        traversal: &T,
+        scratch: &mut ThetaScratch,
+        stop: &Stop,
+        counts: &mut Counts,
+    ) -> ThetaOutcome {
+        let (grid, stride) = (self.grid, self.stride);
+        scratch.begin(grid.padded_len());
+        let start = Point::at(self.start, stride);
+        scratch.reach(self.start, 0.0, self.start, true);
+        scratch.open.push(Open {
+            f: self.heuristic(start),
+            g: 0.0,
+            cell: self.start as u32,
+        });
+        counts.generated += 1;
+
+        while let Some(entry) = scratch.open.pop() {
+            let cell = entry.cell as usize;
+            // Stale: expanded already, or improved since this entry was pushed (it is pushed
+            // again on every improvement rather than moved within the heap).
+            if scratch.is_closed(cell) || scratch.g(cell) != entry.g {
+                continue;
+            }
+            let here = Point::at(cell, stride);
+            if !scratch.is_verified(cell) {
+                let (g, parent) = self.set_vertex(traversal, scratch, here, entry.g);
+                scratch.reach(cell, g, parent, true);
+                if g > entry.g {
+                    // Dearer than its key promised: expanding it now would be out of order.
+                    scratch.open.push(Open {
+                        f: g + self.heuristic(here),
+                        g,
+                        cell: cell as u32,
+                    });
+                    counts.generated += 1;
+                    continue;
+                }
+            }
+            if here == self.goal {
+                return ThetaOutcome::Found(self.reconstruct(scratch));
+            }
+            scratch.close(cell);
+            counts.expanded += 1;
+            if counts.expanded % Stop::CHECK_EVERY == 1 {
+                if let Some(reason) = stop.check() {
+                    return ThetaOutcome::Stopped(reason);
+                }
+            }
+            self.expand(traversal, scratch, here, counts);
+        }
+        ThetaOutcome::Exhausted
+    }
+
+    /// Queues the neighbours of `here`, each assuming line of sight to `here`'s parent.
+    #[inline(always)]
+    fn expand<T: Traversal>(
+        &self,
+        traversal: &T,
+        scratch: &mut ThetaScratch,
+        here: Point,
+        counts: &mut Counts,
+    ) {
+        let cell = here.padded;
+        let parent = scratch.parent(cell);
+        let from_start = parent == cell;
+        let base = Point::at(parent, self.stride);
+        let base_g = scratch.g(parent);
+        let mut legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
+        while legal != 0 {
+            let d = legal.trailing_zeros() as usize;
+            legal &= legal - 1;
+            let next = (cell as isize + self.moves.offsets[d]) as usize;
+            if scratch.is_closed(next) {
+                continue;
+            }
+            let to = Point::at(next, self.stride);
+            // From the start the parent is the cell itself and the move is exact; elsewhere the
+            // segment from the parent is assumed clear and as cheap as free cells can make it.
+            let (g, verified) = if from_start {
+                let units = traversal.units(to.unpadded(self.width));
+                (base_g + self.segment(traversal, base, to, units), true)
+            } else {
+                let cells = (to.x - base.x)
+                    .unsigned_abs()
+                    .max((to.y - base.y).unsigned_abs());
+                let units = traversal.least_units(cells as u64);
+                (base_g + self.segment(traversal, base, to, units), false)
+            };
+            if scratch.is_seen(next) && g >= scratch.g(next) {
+                continue;
+            }
+            scratch.reach(next, g, parent, verified);
+            scratch.open.push(Open {
+                f: g + self.heuristic(to),
+                g,
+                cell: next as u32,
+            });
+            counts.generated += 1;
+        }
+    }
+
+    /// Lazy Theta*'s SetVertex: the exact cost and parent of a popped cell whose parent was
+    /// assumed visible. The assumed parent if it is visible at the cost assumed (`key`); else
+    /// the cheapest of it (if visible) and the expanded neighbours reached by one legal move.
+    fn set_vertex<T: Traversal>(
+        &self,
+        traversal: &T,
+        scratch: &ThetaScratch,
+        here: Point,
+        key: f64,
+    ) -> (f64, usize) {
+        let cell = here.padded;
+        let assumed = scratch.parent(cell);
+        let mut best = (f64::INFINITY, assumed);
+        let parent = Point::at(assumed, self.stride);
+        if let Some(units) = segment_units(self.grid, traversal, here, parent) {
+            best.0 = scratch.g(assumed) + self.segment(traversal, parent, here, units);
+            if best.0 <= key {
+                return best;
+            }
+        }
+        let own_units = traversal.units(here.unpadded(self.width));
+        let mut legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
+        while legal != 0 {
+            let d = legal.trailing_zeros() as usize;
+            legal &= legal - 1;
+            let next = (cell as isize + self.moves.offsets[d]) as usize;
+            if scratch.is_closed(next) {
+                let from = Point::at(next, self.stride);
+                let g = scratch.g(next) + self.segment(traversal, from, here, own_units);
+                if g < best.0 {
+                    best = (g, next);
+                }
+            }
+        }
+        best
+    }
+
+    /// The waypoints and the rasterised cells from start to goal, walked back from the goal.
+    fn reconstruct(&self, scratch: &ThetaScratch) -> ThetaFound {
+        let (grid, stride) = (self.grid, self.stride);
+        let mut waypoints = vec![grid.cell_at(self.goal.padded)];
+        let mut cells = Vec::new();
+        let mut length = 0.0;
+        let mut child = self.goal;
+        while child.padded != self.start {
+            let parent = Point::at(scratch.parent(child.padded), stride);
+            // The same walk that verified the segment, child to parent, so the raster is the one
+            // that was checked.
+            let clear = walk(grid, child, parent, |u| {
+                cells.push(Cell::new((u % self.width) as u32, (u / self.width) as u32));
+            });
+            debug_assert!(clear, "a verified parent is visible");
+            let (dx, dy) = (child.x - parent.x, child.y - parent.y);
+            length += ((dx * dx + dy * dy) as f64).sqrt();
+            waypoints.push(grid.cell_at(parent.padded));
+            child = parent;
+        }
+        cells.push(grid.cell_at(self.start));
+        waypoints.reverse();
+        cells.reverse();
+        ThetaFound {
+            waypoints,
+            cells,
+            cost: scratch.g(self.goal.padded),
+            length,
+        }
+    }
+}

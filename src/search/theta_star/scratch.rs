@@ -1,0 +1,177 @@
+//! Reusable per-cell memory of the Theta* search, stamped with a generation like
+//! [`Scratch`](crate::search::Scratch) so that starting a query costs an increment, not a pass.
+//!
+//! One 16-byte record per padded cell — cost, parent, stamp side by side — because Theta* reads
+//! all three of a cell together (a parent's cost and position for every lazy candidate), so one
+//! cache line per cell beats three arrays.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Bit set when the cell has been expanded.
+const CLOSED: u32 = 1;
+/// Bit set when the cell's parent has been checked for line of sight and its cost is exact;
+/// a lazily generated cell carries an assumed parent and a lower bound until it is popped.
+const VERIFIED: u32 = 2;
+const GENERATION_SHIFT: u32 = 2;
+const MAX_GENERATION: u32 = u32::MAX >> GENERATION_SHIFT;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
+    g: f64,
+    parent: u32,
+    stamp: u32,
+}
+
+/// An open-list entry: `f`, the `g` it was pushed with (a cell whose `g` has changed since is a
+/// stale duplicate), and the padded cell.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Open {
+    pub f: f64,
+    pub g: f64,
+    pub cell: u32,
+}
+
+impl PartialEq for Open {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Open {}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Open {
+    /// "Greater" pops first from the max-heap: the smaller `f`, and among equal `f` the larger
+    /// `g` (the node that went furthest, which in open space is the one on the straight line).
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .f
+            .total_cmp(&self.f)
+            .then_with(|| self.g.total_cmp(&other.g))
+    }
+}
+
+/// Reusable memory for one Theta* search at a time; keep one per worker thread.
+#[derive(Debug, Default)]
+pub struct ThetaScratch {
+    generation: u32,
+    nodes: Vec<Node>,
+    pub(super) open: BinaryHeap<Open>,
+}
+
+impl ThetaScratch {
+    /// Bytes of per-cell memory (the open list comes on top).
+    pub const BYTES_PER_CELL: usize = std::mem::size_of::<Node>();
+
+    /// Prepares for a query on a grid of `padded_len` padded cells: grows the records when a
+    /// larger map comes along, and zeroes the stamps only when the generation wraps.
+    pub(super) fn begin(&mut self, padded_len: usize) {
+        if self.nodes.len() < padded_len {
+            self.nodes.resize(padded_len, Node::default());
+        }
+        if self.generation == MAX_GENERATION {
+            self.nodes.iter_mut().for_each(|n| n.stamp = 0);
+            self.generation = 0;
+        }
+        self.generation += 1;
+        self.open.clear();
+    }
+
+    /// Bytes held by the records and the open list.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.open.capacity() * std::mem::size_of::<Open>()
+    }
+
+    #[inline(always)]
+    pub(super) fn is_seen(&self, cell: usize) -> bool {
+        self.nodes[cell].stamp >> GENERATION_SHIFT == self.generation
+    }
+
+    #[inline(always)]
+    pub(super) fn is_closed(&self, cell: usize) -> bool {
+        self.nodes[cell].stamp == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
+    }
+
+    #[inline(always)]
+    pub(super) fn is_verified(&self, cell: usize) -> bool {
+        self.nodes[cell].stamp & VERIFIED != 0
+    }
+
+    /// The cost of a seen cell: exact once verified, a lower bound before.
+    #[inline(always)]
+    pub(super) fn g(&self, cell: usize) -> f64 {
+        self.nodes[cell].g
+    }
+
+    #[inline(always)]
+    pub(super) fn parent(&self, cell: usize) -> usize {
+        self.nodes[cell].parent as usize
+    }
+
+    /// Records a (better) cost and parent for an open cell.
+    #[inline(always)]
+    pub(super) fn reach(&mut self, cell: usize, g: f64, parent: usize, verified: bool) {
+        let flag = if verified { VERIFIED } else { 0 };
+        self.nodes[cell] = Node {
+            g,
+            parent: parent as u32,
+            stamp: self.generation << GENERATION_SHIFT | flag,
+        };
+    }
+
+    /// Marks a verified cell as expanded.
+    #[inline(always)]
+    pub(super) fn close(&mut self, cell: usize) {
+        self.nodes[cell].stamp |= CLOSED;
+    }
+
+    /// Makes the next [`begin`](Self::begin) wrap the generation.
+    #[cfg(test)]
+    pub(super) fn force_wrap(&mut self) {
+        self.generation = MAX_GENERATION;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn open_list_pops_smallest_f_then_largest_g() {
+        let mut heap = BinaryHeap::new();
+        for (f, g, cell) in [(2.0, 1.0, 1), (1.0, 0.5, 2), (1.0, 0.9, 3), (3.0, 0.0, 4)] {
+            heap.push(Open { f, g, cell });
+        }
+        let order: Vec<u32> = std::iter::from_fn(|| heap.pop().map(|o| o.cell)).collect();
+        assert_eq!(order, [3, 2, 1, 4]);
+    }
+
+    #[test]
+    fn a_new_generation_forgets_every_cell() {
+        let mut scratch = ThetaScratch::default();
+        scratch.begin(10);
+        scratch.reach(3, 1.0, 2, true);
+        scratch.close(3);
+        assert!(scratch.is_closed(3) && scratch.is_seen(3));
+        scratch.begin(10);
+        assert!(!scratch.is_seen(3) && !scratch.is_closed(3));
+        // Generation 1 again after the wrap: only zeroed stamps keep generation 1's cells unseen.
+        let mut scratch = ThetaScratch::default();
+        scratch.begin(10);
+        scratch.reach(3, 1.0, 2, true);
+        scratch.force_wrap();
+        scratch.begin(10);
+        assert!(
+            !scratch.is_seen(3),
+            "a wrapped generation clears the stamps"
+        );
+        assert_eq!(ThetaScratch::BYTES_PER_CELL, 16);
+    }
+}

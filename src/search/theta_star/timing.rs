@@ -1,0 +1,189 @@
+//! Figures, not assertions: Theta* on Nav2's 2000 × 2000 planner-benchmark map, with no cost
+//! layer and with a synthetic inflation layer, on pairs drawn the way Nav2's
+//! `tools/planner_benchmarking/metrics.py` draws them. Run in release:
+//! `cargo test --release --lib theta_star::timing -- --ignored --nocapture`.
+
+use super::tests::Rng;
+use super::*;
+use crate::grid::{load_nav2, parse_map_yaml, MapLimits};
+use crate::search::{plan, Query, Scratch};
+use std::time::{Duration, Instant};
+
+const MAP: &str = "../shared/robot-maps/100by100_10";
+const RESOLUTION: f64 = 0.05;
+
+/// A stand-in for Nav2's inflation until the real layer lands: a two-pass chamfer distance
+/// (1, √2) to the nearest blocked cell, then Nav2's `computeCost` with inflation radius
+/// 0.55 m, cost scaling factor 3.0 and inscribed radius 0.22 m. Returns the grid with the
+/// inscribed cells blocked (the map store blocks cells at or above `lethal_cost` = 253).
+fn inflated(grid: &Grid) -> (Grid, CostLayer) {
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    let mut d: Vec<f64> = (0..w * h)
+        .map(|i| {
+            let free = grid.is_free(Cell::new((i % w) as u32, (i / w) as u32));
+            if free {
+                f64::INFINITY
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let s2 = std::f64::consts::SQRT_2;
+    let forward = [
+        (-1isize, 0isize, 1.0),
+        (0, -1, 1.0),
+        (-1, -1, s2),
+        (1, -1, s2),
+    ];
+    for pass in 0..2 {
+        for k in 0..w * h {
+            let i = if pass == 0 { k } else { w * h - 1 - k };
+            let (x, y) = ((i % w) as isize, (i / w) as isize);
+            for &(dx, dy, step) in &forward {
+                let (dx, dy) = if pass == 0 { (dx, dy) } else { (-dx, -dy) };
+                let (nx, ny) = (x + dx, y + dy);
+                if nx >= 0 && ny >= 0 && (nx as usize) < w && (ny as usize) < h {
+                    let candidate = d[ny as usize * w + nx as usize] + step;
+                    if candidate < d[i] {
+                        d[i] = candidate;
+                    }
+                }
+            }
+        }
+    }
+    let (radius, k, inscribed) = (0.55, 3.0, 0.22);
+    let cells_out = (radius / RESOLUTION).ceil();
+    let costs: Vec<u8> = d
+        .iter()
+        .map(|&d| {
+            let metres = d * RESOLUTION;
+            if d == 0.0 {
+                CostLayer::LETHAL
+            } else if metres <= inscribed {
+                CostLayer::INSCRIBED
+            } else if d <= cells_out {
+                (252.0 * (-k * (metres - inscribed)).exp()) as u8
+            } else {
+                CostLayer::FREE
+            }
+        })
+        .collect();
+    let blocked = Grid::from_fn(w as u32, h as u32, |x, y| {
+        costs[y as usize * w + x as usize] < CostLayer::INSCRIBED
+    });
+    (
+        blocked,
+        CostLayer::from_costs(w as u32, h as u32, costs).unwrap(),
+    )
+}
+
+/// 100 pairs as Nav2's benchmark draws them: cost below 210, at least 100 cells from the
+/// border, more than 3 m apart (fixed seed).
+fn pairs(grid: &Grid, layer: &CostLayer) -> Vec<(Cell, Cell)> {
+    let mut rng = Rng(33);
+    let (w, h) = (grid.width(), grid.height());
+    let mut draw = || loop {
+        let cell = Cell::new(100 + rng.below(w - 200), 100 + rng.below(h - 200));
+        if grid.is_free(cell) && layer.cost(cell) < 210 {
+            return cell;
+        }
+    };
+    let mut out = Vec::new();
+    while out.len() < 100 {
+        let (start, goal) = (draw(), draw());
+        let apart = f64::from(start.x.abs_diff(goal.x)).hypot(f64::from(start.y.abs_diff(goal.y)));
+        if apart * RESOLUTION > 3.0 {
+            out.push((start, goal));
+        }
+    }
+    out
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+fn report(label: &str, mut times: Vec<f64>, mut expanded: Vec<f64>, mut lengths: Vec<f64>) {
+    for v in [&mut times, &mut expanded, &mut lengths] {
+        v.sort_by(f64::total_cmp);
+    }
+    println!(
+        "{label:<34} median {:7.2} ms  p95 {:7.2} ms  expanded median {:8.0}  length median {:7.1} m",
+        quantile(&times, 0.5),
+        quantile(&times, 0.95),
+        quantile(&expanded, 0.5),
+        quantile(&lengths, 0.5) * RESOLUTION,
+    );
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+#[test]
+#[ignore = "timing figures on a 2000 × 2000 map; run in release with --nocapture"]
+fn theta_star_on_nav2s_benchmark_map() {
+    let yaml = std::fs::read_to_string(format!("{MAP}.yaml")).unwrap();
+    let image = std::fs::read(format!("{MAP}.pgm")).unwrap();
+    let map = load_nav2(
+        &parse_map_yaml(&yaml).unwrap(),
+        &image,
+        &MapLimits::default(),
+    )
+    .unwrap();
+    let raw = map.grid();
+    let built = Instant::now();
+    let (grid, layer) = inflated(raw);
+    println!(
+        "synthetic inflation layer built in {:.0} ms",
+        ms(built.elapsed())
+    );
+    let pairs = pairs(&grid, &layer);
+    let mut scratch = ThetaScratch::default();
+    let params = ThetaParams::default();
+    for (label, grid, costs) in [
+        ("theta_star, no cost layer", raw, None),
+        ("theta_star, inflated layer", &grid, Some(&layer)),
+    ] {
+        let (mut times, mut expanded, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
+        for &(start, goal) in &pairs {
+            let mut counts = Counts::default();
+            let began = Instant::now();
+            let outcome = theta_star(
+                grid,
+                costs,
+                &params,
+                start,
+                goal,
+                &mut scratch,
+                &Stop::never(),
+                &mut counts,
+            );
+            times.push(ms(began.elapsed()));
+            expanded.push(counts.expanded as f64);
+            match outcome {
+                ThetaOutcome::Found(found) => lengths.push(found.length),
+                other => panic!("{start:?} -> {goal:?}: {other:?}"),
+            }
+        }
+        report(label, times, expanded, lengths);
+    }
+    // The geometric 8-neighbour A* on the same pairs, for scale.
+    let mut astar_scratch = Scratch::default();
+    let (mut times, mut expanded, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
+    for &(start, goal) in &pairs {
+        let began = Instant::now();
+        let found = plan(
+            raw,
+            &Query::new(start, goal),
+            &mut astar_scratch,
+            &Stop::never(),
+        )
+        .unwrap();
+        times.push(ms(began.elapsed()));
+        expanded.push(found.stats.counts.expanded as f64);
+        lengths.push(found.cost);
+    }
+    report("astar (geometric), no cost layer", times, expanded, lengths);
+    println!("theta scratch: {} MB", scratch.memory_bytes() / 1_000_000);
+}
