@@ -61,6 +61,8 @@ pub(super) fn walk(grid: &Grid, from: Point, to: Point, mut visit: impl FnMut(us
     // Only the cost layer reads this; with no layer the compiler drops it.
     let mut u = from.unpadded(width as usize) as isize;
     let end = to.padded as isize;
+    // Branches on the error term, as Nav2 writes it: a branch-free form (three bit reads per
+    // step) measured slower on this map (25 → 37 ms median, noisy shared machine).
     while p != end {
         if !grid.is_free_padded(p as usize) {
             return false;

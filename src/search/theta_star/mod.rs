@@ -6,8 +6,9 @@
 //! `w_euc_cost · |ab| + Σ w_traversal_cost · (26 + 0.9·c)² / 252²` over the cells `c` it enters
 //! (`theta_star.hpp` lines 208–233, `theta_star.cpp` lines 98–100 and 128–129); the heuristic
 //! is `w_heuristic_cost · |n goal|` (`theta_star.hpp` line 242), admissible and consistent because
-//! `w_heuristic_cost ≤ w_euc_cost`. Without a cost layer the traversal term is left out and the
-//! objective is `w_euc_cost · length`.
+//! `w_heuristic_cost ≤ w_euc_cost`; on a cost layer we add the least traversal cost still to
+//! pay (see `Search::heuristic`), which is also admissible and consistent. Without a cost layer
+//! the traversal term is left out and the objective is `w_euc_cost · length`.
 //!
 //! # The search
 //! Lazy Theta*: a generated cell assumes line of sight to its generator's parent and is queued
@@ -170,10 +171,18 @@ impl Search<'_> {
         self.params.w_euc_cost * ((dx * dx + dy * dy) as f64).sqrt() + traversal.cost(units)
     }
 
+    /// Nav2's `w_heuristic_cost · |p goal|`, plus the least traversal cost any path to the
+    /// goal pays: it enters at least Chebyshev-distance many cells, each costing at least a free
+    /// cell's `T(0)` (Nav2's scaled cost starts at 26, so this is not zero). Still admissible
+    /// and consistent (both terms obey the triangle inequality along any segment), and on
+    /// free space it is the exact remaining cost of the straight line, which keeps the search
+    /// as narrow as the geometric one instead of flooding the ~2 % a free cell adds per cell.
     #[inline(always)]
-    fn heuristic(&self, p: Point) -> f64 {
+    fn heuristic<T: Traversal>(&self, traversal: &T, p: Point) -> f64 {
         let (dx, dy) = (p.x - self.goal.x, p.y - self.goal.y);
+        let cells = dx.unsigned_abs().max(dy.unsigned_abs()) as u64;
         self.params.w_heuristic_cost * ((dx * dx + dy * dy) as f64).sqrt()
+            + traversal.cost(traversal.least_units(cells))
     }
 
     fn run<T: Traversal>(
@@ -188,7 +197,7 @@ impl Search<'_> {
         let start = Point::at(self.start, stride);
         scratch.reach(self.start, 0.0, self.start, true);
         scratch.open.push(Open {
-            f: self.heuristic(start),
+            f: self.heuristic(traversal, start),
             g: 0.0,
             cell: self.start as u32,
         });
@@ -208,7 +217,7 @@ impl Search<'_> {
                 if g > entry.g {
                     // Dearer than its key promised: expanding it now would be out of order.
                     scratch.open.push(Open {
-                        f: g + self.heuristic(here),
+                        f: g + self.heuristic(traversal, here),
                         g,
                         cell: cell as u32,
                     });
@@ -271,7 +280,7 @@ impl Search<'_> {
             }
             scratch.reach(next, g, parent, verified);
             scratch.open.push(Open {
-                f: g + self.heuristic(to),
+                f: g + self.heuristic(traversal, to),
                 g,
                 cell: next as u32,
             });
