@@ -21,7 +21,7 @@
 //!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
-//! (Nav2's neighbour generation, `theta_star.cpp` line 116, cuts corners; its line of sight does
+//! (Nav2's neighbour generation, `theta_star.cpp` lines 116–126, cuts corners; its line of sight does
 //! not); and the cost of the start cell, a constant Nav2 adds to every `g` (line 51), is not part
 //! of [`ThetaFound::cost`].
 //!
