@@ -5,8 +5,60 @@
 //! numbers it knows: 0 free, 1..252 graded (the inflation potential, or a map's own grey
 //! levels), 253 inscribed (the robot's centre here puts its body on an obstacle), 254 lethal
 //! (an obstacle), 255 unknown.
+//!
+//! [`CostLayer::build`] (in `cost_build.rs`) turns a map into its layer with Nav2's rules:
+//! the static layer's reading of the map, the inflation layer's potential around obstacles,
+//! and the keep-out filter's mask, in the order Nav2 applies them.
 
-use super::Cell;
+use super::{Cell, DistanceField, MapParts};
+
+/// Nav2's inflation layer parameters (`nav2_costmap_2d/plugins/inflation_layer.cpp`).
+///
+/// Lengths are in metres on a map with a frame, in cells on a map without one (resolution 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inflation {
+    /// How far from an obstacle the potential reaches; beyond it the cost is 0. Nav2 rounds it
+    /// up to whole cells (`cellDistance`).
+    pub inflation_radius: f64,
+    /// How fast the potential decays outside the inscribed radius (`k` in
+    /// ⌊252 · e^(−k · (d − inscribed_radius))⌋); Nav2's default 10.0 decays within a few cells,
+    /// the Smac planner's README advises about 3.0 for a potential that keeps robots centred.
+    pub cost_scaling_factor: f64,
+    /// Within this distance of an obstacle a cell costs 253 (inscribed): the robot's centre
+    /// there would put its body on the obstacle. Nav2 takes the robot's inscribed radius.
+    pub inscribed_radius: f64,
+}
+
+impl Inflation {
+    /// Nav2's defaults: 0.55 m, k = 10.0, and no inscribed radius (a point robot).
+    pub const NAV2_DEFAULT: Inflation = Inflation {
+        inflation_radius: 0.55,
+        cost_scaling_factor: 10.0,
+        inscribed_radius: 0.0,
+    };
+}
+
+/// What goes into a cost layer besides the map's obstacles and unknown cells.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CostSpec<'a> {
+    /// The inflation potential around lethal cells, if any.
+    pub inflation: Option<Inflation>,
+    /// Whether graded map values 1..99 become costs (Nav2's `trinary_costmap: false`) rather
+    /// than free space.
+    pub use_map_costs: bool,
+    /// A keep-out mask (Nav2's keep-out filter): its occupied cells become lethal. It must have
+    /// the map's size and frame.
+    pub keepout: Option<MapParts<'a>>,
+}
+
+/// Why a cost layer cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CostLayerError {
+    /// The keep-out mask does not lie on the map cell for cell: the message says whether the
+    /// size or the frame differs, with both values.
+    #[error("{0}")]
+    MaskMismatch(String),
+}
 
 /// Per-cell costs of a `width` × `height` map, row-major from the top-left (row 0 is the first
 /// row of the map, as everywhere in [`grid`](super)).
@@ -15,6 +67,8 @@ pub struct CostLayer {
     width: u32,
     height: u32,
     costs: Vec<u8>,
+    /// The distance from each cell to the nearest lethal cell of the map, when built from one.
+    distance: Option<DistanceField>,
 }
 
 impl std::fmt::Debug for CostLayer {
@@ -45,7 +99,18 @@ impl CostLayer {
             width,
             height,
             costs,
+            distance: None,
         })
+    }
+
+    /// The layer of [`build`](Self::build): costs and the distance field they came from.
+    pub(super) fn with_distance(costs: Vec<u8>, distance: DistanceField) -> Self {
+        Self {
+            width: distance.width(),
+            height: distance.height(),
+            costs,
+            distance: Some(distance),
+        }
     }
 
     /// Width in cells.
@@ -79,9 +144,28 @@ impl CostLayer {
         &self.costs
     }
 
-    /// Bytes held.
+    /// Distance in cells from the cell's centre to the nearest lethal cell's centre (the map's
+    /// obstacles, not a keep-out mask's), `f64::INFINITY` when the map has none; `None` when the
+    /// layer has no distance field (made by [`from_costs`](Self::from_costs)).
+    ///
+    /// # Panics
+    /// If the cell is off the map.
+    pub fn clearance(&self, cell: Cell) -> Option<f64> {
+        self.distance.as_ref().map(|d| d.distance(cell))
+    }
+
+    /// The distance field behind [`clearance`](Self::clearance), if the layer has one.
+    pub fn distance_field(&self) -> Option<&DistanceField> {
+        self.distance.as_ref()
+    }
+
+    /// Bytes held: one per cell, four more per cell with a distance field.
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Self>() + self.costs.capacity()
+        std::mem::size_of::<Self>()
+            + self.costs.capacity()
+            + self.distance.as_ref().map_or(0, |d| {
+                d.memory_bytes() - std::mem::size_of::<DistanceField>()
+            })
     }
 }
 

@@ -8,7 +8,9 @@
 //! *padded index* is `(y + 1) * stride + (x + 1)` with `stride = width + 2`; planners work on
 //! padded indices throughout.
 
+mod cost_build;
 mod cost_layer;
+mod distance;
 mod frame;
 mod generate;
 mod inflate;
@@ -20,7 +22,8 @@ mod nav2_yaml;
 mod parse;
 mod ros_grid;
 
-pub use cost_layer::CostLayer;
+pub use cost_layer::{CostLayer, CostLayerError, CostSpec, Inflation};
+pub use distance::DistanceField;
 pub use frame::{Frame, FrameError, Origin};
 pub use generate::{random_map, warehouse_map, SampleMap};
 pub use inflate::{inflate, inflate_until};
