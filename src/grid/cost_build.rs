@@ -130,8 +130,8 @@ fn nav2_cost(distance: f64, resolution: f64, inflation: &Inflation) -> u8 {
     } else if distance * resolution <= inflation.inscribed_radius {
         CostLayer::INSCRIBED
     } else {
-        let factor = (-1.0
-            * inflation.cost_scaling_factor
+        // Nav2 writes −1.0 · k; negation is exact, so −k is the same number.
+        let factor = (-inflation.cost_scaling_factor
             * (distance * resolution - inflation.inscribed_radius))
             .exp();
         let max = f64::from(CostLayer::MAX_GRADED);
