@@ -278,6 +278,12 @@ fn join(legs: Vec<Leg>, snapped_start: Option<Snap>, partial: bool) -> RoutePlan
     let single = (legs.len() == 1).then(|| &legs[0].plan);
     let plan = Plan {
         cost: plans().map(|p| p.cost).fold(0.0, |a, b| a + b),
+        // The objective adds up leg by leg (each move belongs to one leg); the cell costs of a
+        // joined path would need the junction cells' costs, which the legs do not keep.
+        weighted_cost: plans()
+            .map(|p| p.weighted_cost)
+            .try_fold(0.0, |a, b| b.map(|b| a + b)),
+        path_costs: single.and_then(|p| p.path_costs),
         inflection_nodes: path::inflection_nodes(&path),
         optimal: plans().all(|p| p.optimal),
         path,

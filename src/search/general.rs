@@ -6,14 +6,21 @@
 //! Costs are `f64` here (knight moves add √5), and the open list is a binary min-heap ordered on
 //! `f` with ties toward larger `g`: with inconsistent evaluation functions `f` is not monotone,
 //! so the radix heap of the fast path does not apply.
+//!
+//! On a cost layer each move's length is multiplied by the factor of the cell the FORWARD move
+//! enters (Smac 2D's model, see `costed.rs`). The backward search of bidirectional mode walks
+//! the forward moves in reverse, so its edge from `a` to `b` mirrors the forward move `b → a` and
+//! costs `a`'s factor: both halves then measure the same forward path, and a meeting's
+//! `g_forward + g_backward` is that path's cost.
 
 use super::adaptive::{AdaptiveWeight, ObstacleSums};
 use super::astar::Counts;
+use super::costed::factor;
 use super::moves16::{is_legal, move_count, toward_target, Move, MOVES};
 use super::options::{turn_penalty_for_angle, Meeting, OpenListKind, TurnPenalty, Weight};
 use super::stop::{Stop, StopReason};
 use super::{Heuristic, Neighborhood, Query};
-use crate::grid::{Cell, Grid};
+use crate::grid::{Cell, CostLayer, Grid};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -178,13 +185,17 @@ pub(crate) struct GeneralResult {
 /// Runs the general planner. With the 16-8 neighbourhood, an exhausted search is repeated with
 /// all 16 moves — the pruned neighbourhood can miss paths that lead away from the target — and
 /// the result says so.
+///
+/// `costs`, when given, is a layer of the grid's size whose costs weigh the moves.
 pub(crate) fn search(
     grid: &Grid,
+    costs: Option<&CostLayer>,
     query: &Query,
     scratch: &mut GeneralScratch,
     stop: &Stop,
 ) -> GeneralResult {
     let sums = matches!(query.weight, Weight::Adaptive(_)).then(|| ObstacleSums::new(grid));
+    let weights = costs.map(|layer| Weights::new(layer, query.cost_travel_multiplier));
     let mut result = run(
         grid,
         query,
@@ -192,6 +203,7 @@ pub(crate) fn search(
         scratch,
         stop,
         sums.as_ref(),
+        weights.as_ref(),
     );
     if result.path.is_none()
         && result.stopped.is_none()
@@ -205,6 +217,7 @@ pub(crate) fn search(
             scratch,
             stop,
             sums.as_ref(),
+            weights.as_ref(),
         );
         result.fallback_used = true;
         for side in 0..2 {
@@ -216,6 +229,29 @@ pub(crate) fn search(
         }
     }
     result
+}
+
+/// A cost layer read for move weights: the factor of each cost byte, and the layer's costs.
+struct Weights<'a> {
+    factors: [f64; 256],
+    costs: &'a [u8],
+    width: usize,
+}
+
+impl<'a> Weights<'a> {
+    fn new(layer: &'a CostLayer, multiplier: f64) -> Self {
+        Self {
+            factors: std::array::from_fn(|c| factor(multiplier, c as u8)),
+            costs: layer.costs(),
+            width: layer.width() as usize,
+        }
+    }
+
+    /// The factor of entering `cell`.
+    #[inline]
+    fn of(&self, cell: Cell) -> f64 {
+        self.factors[usize::from(self.costs[cell.y as usize * self.width + cell.x as usize])]
+    }
 }
 
 /// Per-direction settings: where it starts, what it aims at, and its weight.
@@ -243,6 +279,7 @@ fn run(
     scratch: &mut GeneralScratch,
     stop: &Stop,
     sums: Option<&ObstacleSums>,
+    weights: Option<&Weights>,
 ) -> GeneralResult {
     let mut result = GeneralResult::default();
     let heuristic = query.effective_heuristic();
@@ -381,7 +418,13 @@ fn run(
                 (cell.y as i64 + m.dy as i64) as u32,
             );
             let next_index = grid.padded_index(next);
-            let next_g = g + m.cost;
+            let step = match weights {
+                None => m.cost,
+                // Forward the move enters `next`; backward it mirrors the forward move
+                // `next → cell`, which enters `cell`.
+                Some(w) => m.cost * w.of(if side == 0 { next } else { cell }),
+            };
+            let next_g = g + step;
             if this.seen(next_index)
                 && (this.closed(next_index) || next_g >= this.costs[next_index])
             {

@@ -2,10 +2,16 @@
 //!
 //! [`plan`] is the single entry point: it validates the query and its endpoints, runs the chosen
 //! algorithm with reusable [`Scratch`] memory, and measures the search.
+//!
+//! On a map with a cost layer ([`MapView::with_costs`], [`PreparedMap::with_costs`]) `astar` and
+//! `dijkstra` run the cost-aware A* of `costed.rs` and `improved_astar` weighs its moves the same
+//! way; `jps` is refused. Without a layer the fast planners are untouched: the choice is made
+//! once per query, never per node.
 
 mod adaptive;
 mod astar;
 mod cost;
+mod costed;
 mod general;
 mod heuristic;
 mod jps;
@@ -25,6 +31,7 @@ mod stop;
 pub use adaptive::{AdaptiveWeight, ObstacleSums};
 pub use astar::Counts;
 pub use cost::Cost;
+pub use costed::PathCosts;
 pub use general::GeneralScratch;
 pub use heuristic::Heuristic;
 pub use jump_table::JumpTable;
@@ -36,13 +43,15 @@ pub use options::{
 };
 pub use prepared::{MapView, PreparedMap};
 pub use preset::Preset;
-pub use query::{Algorithm, Query, QueryError};
+pub use query::{
+    Algorithm, Query, QueryError, DEFAULT_COST_TRAVEL_MULTIPLIER, MAX_COST_TRAVEL_MULTIPLIER,
+};
 pub use query_options::{OptionsError, QueryOptions};
 pub use reached::Reached;
-pub use scratch::{Scratch, BYTES_PER_CELL};
+pub use scratch::{Scratch, BYTES_PER_CELL, COSTED_BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
 
-use crate::grid::{Cell, Grid};
+use crate::grid::{Cell, CostLayer, Grid};
 use crate::path;
 use std::time::{Duration, Instant};
 
@@ -60,11 +69,17 @@ pub struct SearchStats {
 pub struct Plan {
     /// The cells from start to goal, each a legal move from the one before.
     pub path: Vec<Cell>,
-    /// Length of the path in cells (1 per straight step, √2 per diagonal).
+    /// Length of the path in cells (1 per straight step, √2 per diagonal, √5 per knight move),
+    /// on a cost layer too.
     pub cost: f64,
+    /// On a cost layer, the objective: each move's length × (1 + m · cost / 252) for the cell
+    /// it enters, summed along the path. `None` without a layer.
+    pub weighted_cost: Option<f64>,
+    /// On a cost layer, the costs of the path's cells (start and goal included).
+    pub path_costs: Option<PathCosts>,
     /// Number of direction changes along the path.
     pub inflection_nodes: usize,
-    /// Whether the path is guaranteed shortest.
+    /// Whether the path is guaranteed shortest (least-cost, on a cost layer).
     pub optimal: bool,
     /// Work done.
     pub stats: SearchStats,
@@ -183,6 +198,9 @@ fn plan_view(
 ) -> Result<(), PlanError> {
     query.validate()?;
     let grid = map.grid;
+    if let Some(layer) = map.costs {
+        check_layer(grid, layer, query)?;
+    }
     validate_endpoints(grid, query)?;
     // The caller's buffer becomes the one the search writes into; the scratch keeps whichever
     // buffer is not returned, so the two trade places query by query without allocating.
@@ -216,7 +234,7 @@ fn plan_view(
         );
         fast_result(outcome, counts, started)?
     } else if general::needed(query) {
-        let result = general::search(grid, query, &mut scratch.general, stop);
+        let result = general::search(grid, map.costs, query, &mut scratch.general, stop);
         let counts = Counts {
             expanded: result.counts[0].expanded + result.counts[1].expanded,
             generated: result.counts[0].generated + result.counts[1].generated,
@@ -239,13 +257,27 @@ fn plan_view(
             (None, Some(reason)) => return Err(stopped(reason, stats)),
             (None, None) => return Err(PlanError::NoPath(stats)),
         }
+    } else if let Some(layer) = map.costs {
+        let moves = MoveTable::new(grid, query.neighborhood);
+        let mut counts = Counts::default();
+        let outcome = costed::astar(
+            grid,
+            layer,
+            &moves,
+            query.effective_heuristic(),
+            fixed_weight(query),
+            query.cost_travel_multiplier,
+            query.start,
+            query.goal,
+            scratch,
+            stop,
+            &mut counts,
+        );
+        fast_result(outcome, counts, started)?
     } else {
         let moves = MoveTable::new(grid, query.neighborhood);
         let mut counts = Counts::default();
-        let weight = match query.weight {
-            Weight::Fixed(w) => w,
-            Weight::One | Weight::Adaptive(_) => 1.0,
-        };
+        let weight = fixed_weight(query);
         let outcome = astar::astar(
             grid,
             &moves,
@@ -259,10 +291,35 @@ fn plan_view(
         );
         fast_result(outcome, counts, started)?
     };
-    let previous = std::mem::replace(out, found.into_plan(grid, query));
+    let previous = std::mem::replace(out, found.into_plan(grid, map.costs, query));
     // Keep the old path's memory for the next query.
     if previous.path.capacity() > scratch.path.capacity() {
         scratch.path = previous.path;
+    }
+    Ok(())
+}
+
+/// The weight of the fast planners: fixed or 1 (they never run adaptive weights).
+fn fixed_weight(query: &Query) -> f64 {
+    match query.weight {
+        Weight::Fixed(w) => w,
+        Weight::One | Weight::Adaptive(_) => 1.0,
+    }
+}
+
+/// Whether `query` can run on `grid` with cost layer `layer`: not `jps`, and the layer must have
+/// the grid's size.
+fn check_layer(grid: &Grid, layer: &CostLayer, query: &Query) -> Result<(), QueryError> {
+    if query.algorithm == Algorithm::Jps {
+        return Err(QueryError::JpsNeedsUniformCosts);
+    }
+    if (layer.width(), layer.height()) != (grid.width(), grid.height()) {
+        return Err(QueryError::CostLayerMismatch {
+            grid_width: grid.width(),
+            grid_height: grid.height(),
+            layer_width: layer.width(),
+            layer_height: layer.height(),
+        });
     }
     Ok(())
 }
@@ -307,7 +364,7 @@ struct Found {
 }
 
 impl Found {
-    fn into_plan(self, grid: &Grid, query: &Query) -> Plan {
+    fn into_plan(self, grid: &Grid, costs: Option<&CostLayer>, query: &Query) -> Plan {
         let (waypoints, smoothed) = match query.smoothing {
             Smoothing::None => (None, None),
             Smoothing::Collinear => (Some(path::remove_collinear(&self.path)), None),
@@ -317,8 +374,13 @@ impl Found {
                 (Some(waypoints), Some(curve))
             }
         };
+        let (weighted_cost, path_costs) = costs
+            .map(|layer| costed::path_costs(&self.path, layer, query.cost_travel_multiplier))
+            .unzip();
         Plan {
             cost: path::path_cost(&self.path),
+            weighted_cost,
+            path_costs,
             inflection_nodes: path::inflection_nodes(&self.path),
             optimal: query.is_optimal(),
             path: self.path,

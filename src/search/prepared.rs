@@ -3,10 +3,11 @@
 //! The grid stays the plain occupancy model; everything a planner precomputes per map lives
 //! here instead, so that the map model imports nothing of the planners and a new derived
 //! artefact (a cost layer, a distance transform) has one obvious home. Today that is the
-//! [`JumpTable`] of [`jps`](super::Algorithm::Jps).
+//! [`JumpTable`] of [`jps`](super::Algorithm::Jps) and the [`CostLayer`] that the cost-aware
+//! planners weigh moves by.
 
 use super::jump_table::JumpTable;
-use crate::grid::{CellSet, Frame, GradedCells, Grid, MapData, MapParts};
+use crate::grid::{CellSet, CostLayer, Frame, GradedCells, Grid, MapData, MapParts};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -27,6 +28,9 @@ pub struct PreparedMap {
     unknown: Option<Arc<CellSet>>,
     /// The map's graded occupancy values 1..99, kept for a cost layer; shared likewise.
     graded: Option<Arc<GradedCells>>,
+    /// The cost layer this variant plans on, when it has one: `grid` then already blocks every
+    /// cell the layer makes impassable, so the planners read the layer for weights only.
+    costs: Option<Arc<CostLayer>>,
 }
 
 impl PreparedMap {
@@ -43,6 +47,7 @@ impl PreparedMap {
             frame: None,
             unknown: None,
             graded: None,
+            costs: None,
         }
     }
 
@@ -81,6 +86,7 @@ impl PreparedMap {
             frame: self.frame,
             unknown: self.unknown.clone(),
             graded: self.graded.clone(),
+            costs: self.costs.clone(),
         })
     }
 
@@ -102,6 +108,7 @@ impl PreparedMap {
             frame: None,
             unknown: None,
             graded: None,
+            costs: None,
         }
     }
 
@@ -126,6 +133,22 @@ impl PreparedMap {
         self.unknown = unknown.filter(|u| !u.is_empty());
         self.graded = graded.filter(|g| !g.is_empty());
         self
+    }
+
+    /// The same map planned on with `costs` as its cost layer (or with none).
+    ///
+    /// The layer must have the grid's size (a plan on a mismatched pair is refused with
+    /// [`QueryError::CostLayerMismatch`](super::QueryError::CostLayerMismatch)), and the grid
+    /// should already block the cells the layer makes impassable: the planners take legality
+    /// from the grid alone.
+    pub fn with_costs(mut self, costs: Option<Arc<CostLayer>>) -> Self {
+        self.costs = costs;
+        self
+    }
+
+    /// The cost layer, when the map has one.
+    pub fn costs(&self) -> Option<&Arc<CostLayer>> {
+        self.costs.as_ref()
     }
 
     /// The unknown cells, when the map has any.
@@ -179,6 +202,7 @@ impl PreparedMap {
             + self.jump_table.as_ref().map_or(0, JumpTable::memory_bytes)
             + self.unknown.as_ref().map_or(0, |u| u.memory_bytes())
             + self.graded.as_ref().map_or(0, |g| g.memory_bytes())
+            + self.costs.as_ref().map_or(0, |c| c.memory_bytes())
     }
 }
 
@@ -191,12 +215,29 @@ impl PreparedMap {
 pub struct MapView<'a> {
     pub(super) grid: &'a Grid,
     pub(super) jump_table: Option<&'a JumpTable>,
+    pub(super) costs: Option<&'a CostLayer>,
 }
 
 impl<'a> MapView<'a> {
+    /// A bare grid planned on with a cost layer (for tests and benchmarks; the service builds a
+    /// [`PreparedMap`] with [`with_costs`](PreparedMap::with_costs)). The layer must have the
+    /// grid's size, which [`plan`](super::plan) checks.
+    pub fn with_costs(grid: &'a Grid, costs: &'a CostLayer) -> Self {
+        Self {
+            grid,
+            jump_table: None,
+            costs: Some(costs),
+        }
+    }
+
     /// The occupancy grid.
     pub fn grid(&self) -> &'a Grid {
         self.grid
+    }
+
+    /// The cost layer, when the view plans on one.
+    pub fn costs(&self) -> Option<&'a CostLayer> {
+        self.costs
     }
 }
 
@@ -205,6 +246,7 @@ impl<'a> From<&'a Grid> for MapView<'a> {
         Self {
             grid,
             jump_table: None,
+            costs: None,
         }
     }
 }
@@ -214,6 +256,7 @@ impl<'a> From<&'a PreparedMap> for MapView<'a> {
         Self {
             grid: &map.grid,
             jump_table: map.jump_table.as_ref(),
+            costs: map.costs.as_deref(),
         }
     }
 }
@@ -233,5 +276,22 @@ mod tests {
         let plain = PreparedMap::plain(grid);
         assert!(plain.jump_table().is_none() && plain.jump_table_build_time().is_none());
         assert!(plain.memory_bytes() < prepared.memory_bytes());
+    }
+
+    #[test]
+    fn a_cost_layer_is_counted_kept_by_the_deferred_table_and_seen_by_the_view() {
+        let grid = Grid::from_fn(64, 64, |x, y| (x + y) % 9 != 0);
+        let layer = Arc::new(CostLayer::from_costs(64, 64, vec![7; 64 * 64]).unwrap());
+        let plain = PreparedMap::plain(grid.clone());
+        let costed = PreparedMap::plain(grid).with_costs(Some(layer.clone()));
+        assert_eq!(
+            costed.memory_bytes(),
+            plain.memory_bytes() + layer.memory_bytes()
+        );
+        let view = MapView::from(&costed);
+        assert!(view.costs().is_some_and(|c| std::ptr::eq(c, &*layer)));
+        assert!(MapView::from(&plain).costs().is_none());
+        let tabled = costed.with_jump_table().expect("a small map gets a table");
+        assert!(tabled.costs().is_some_and(|c| Arc::ptr_eq(c, &layer)));
     }
 }

@@ -54,7 +54,18 @@ pub struct Query {
     pub smoothing: Smoothing,
     /// Whether to return the expanded cells (for pictures).
     pub record_expanded: bool,
+    /// On a map with a cost layer, how much a cell's cost weighs against distance: a move into
+    /// cell `c` costs its length × (1 + m · cost(c) / 252), Smac 2D's model. 0 plans
+    /// geometrically; ignored on a map without a cost layer.
+    pub cost_travel_multiplier: f64,
 }
+
+/// Smac 2D's default `cost_travel_multiplier`.
+pub const DEFAULT_COST_TRAVEL_MULTIPLIER: f64 = 2.0;
+
+/// The largest `cost_travel_multiplier` a query may ask for: beyond it the distance term no
+/// longer matters, and the bound keeps a path's cost far from where `f64` loses whole cells.
+pub const MAX_COST_TRAVEL_MULTIPLIER: f64 = 1000.0;
 
 /// A combination of settings that no planner honours.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -70,6 +81,28 @@ pub enum QueryError {
          with its own heuristic; of the options it takes only smoothing"
     )]
     JpsSettings,
+    /// A `cost_travel_multiplier` that is not a finite number in 0..=1000.
+    #[error("cost_travel_multiplier must be a finite number from 0 to 1000, not {0}")]
+    InvalidCostTravelMultiplier(f64),
+    /// `jps` on a map with a cost layer: its pruning assumes every move costs its length.
+    #[error("jps needs uniform costs; on a cost layer use astar")]
+    JpsNeedsUniformCosts,
+    /// A cost layer whose size is not its grid's: a bug in whoever paired them, refused rather
+    /// than read out of bounds.
+    #[error(
+        "the cost layer is {layer_width} x {layer_height} but the map is \
+         {grid_width} x {grid_height}"
+    )]
+    CostLayerMismatch {
+        /// Grid width.
+        grid_width: u32,
+        /// Grid height.
+        grid_height: u32,
+        /// Layer width.
+        layer_width: u32,
+        /// Layer height.
+        layer_height: u32,
+    },
 }
 
 impl Query {
@@ -88,12 +121,15 @@ impl Query {
             bidirectional: None,
             smoothing: Smoothing::None,
             record_expanded: false,
+            cost_travel_multiplier: DEFAULT_COST_TRAVEL_MULTIPLIER,
         }
     }
 
     /// Whether a planner can run this query as it is written, or what is wrong with it.
     ///
     /// - A [`Weight::Fixed`] weight must be finite and not negative.
+    /// - `cost_travel_multiplier` must be finite and within 0..=[`MAX_COST_TRAVEL_MULTIPLIER`]
+    ///   (checked on every map, so a query is valid or not whatever map it meets).
     /// - [`Algorithm::Jps`] takes [`Query::new`]'s settings: 8 neighbours, [`CornerRule::NoCut`],
     ///   no heuristic of its own (it uses octile), [`Weight::One`], no turn penalty, not
     ///   bidirectional, the heap open list. Only `smoothing` and `record_expanded` are free.
@@ -104,6 +140,10 @@ impl Query {
             if !(w.is_finite() && w >= 0.0) {
                 return Err(QueryError::InvalidWeight(w));
             }
+        }
+        let m = self.cost_travel_multiplier;
+        if !(m.is_finite() && (0.0..=MAX_COST_TRAVEL_MULTIPLIER).contains(&m)) {
+            return Err(QueryError::InvalidCostTravelMultiplier(m));
         }
         if self.algorithm == Algorithm::Jps {
             let plain = self.neighborhood == Neighborhood::Eight
@@ -276,5 +316,28 @@ mod tests {
             message,
             "heuristic_weight must be a non-negative number or \"adaptive\", not -1"
         );
+    }
+
+    #[test]
+    fn cost_travel_multipliers_must_be_finite_and_within_0_to_1000() {
+        for m in [f64::NAN, f64::INFINITY, -1e-9, -1.0, 1000.000_001, 1e9] {
+            let q = Query {
+                cost_travel_multiplier: m,
+                ..Query::new(Cell::new(0, 0), Cell::new(1, 1))
+            };
+            assert!(
+                matches!(q.validate(), Err(QueryError::InvalidCostTravelMultiplier(got)) if got.to_bits() == m.to_bits()),
+                "{m}"
+            );
+            let message = QueryError::InvalidCostTravelMultiplier(m).to_string();
+            assert!(message.starts_with("cost_travel_multiplier "), "{message}");
+        }
+        for m in [0.0, 1e-3, 2.0, 1000.0] {
+            let q = Query {
+                cost_travel_multiplier: m,
+                ..Query::new(Cell::new(0, 0), Cell::new(1, 1))
+            };
+            assert_eq!(q.validate(), Ok(()), "{m}");
+        }
     }
 }

@@ -8,6 +8,11 @@
 //! that costs far less than one search over the map). With the 8-byte [`Cost`] that is
 //! 10 bytes per cell, which leaves room for the open list within the 12 bytes per cell a worker
 //! may use (the README's memory figures).
+//!
+//! The cost-aware A* ([`costed`](super::costed)) keeps its `g` values as `f64` in an array of
+//! its own, beside the same stamps, allocated the first time a worker plans on a cost layer; it
+//! never touches the exact [`Cost`] array, so a worker that only plans on cost layers holds
+//! [`COSTED_BYTES_PER_CELL`], also 10 bytes per cell, and one that does both holds 18.
 
 use super::cost::Cost;
 use super::general::GeneralScratch;
@@ -22,12 +27,17 @@ const MAX_GENERATION: u16 = u16::MAX >> GENERATION_SHIFT;
 /// Bytes of per-cell search memory: a 2-byte stamp and an 8-byte [`Cost`].
 pub const BYTES_PER_CELL: usize = std::mem::size_of::<u16>() + std::mem::size_of::<Cost>();
 
+/// Bytes of per-cell search memory of the cost-aware A*: the 2-byte stamp and an 8-byte `f64`.
+pub const COSTED_BYTES_PER_CELL: usize = std::mem::size_of::<u16>() + std::mem::size_of::<f64>();
+
 /// Reusable memory for one search at a time; keep one per worker thread.
 #[derive(Debug, Default)]
 pub struct Scratch {
     generation: u16,
     stamps: Vec<u16>,
     costs: Vec<Cost>,
+    /// The cost-aware A*'s `g` values; empty until it first runs.
+    weighted: Vec<f64>,
     pub(crate) open: OpenList,
     /// The path buffer a fast planner writes into; [`plan_into`](super::plan_into) swaps it
     /// with the caller's, so neither side allocates once both have grown.
@@ -42,9 +52,26 @@ impl Scratch {
     /// Grows the arrays when a larger map comes along (the only allocation after warm-up) and
     /// clears the stamps only when the generation counter wraps, once every 2047 queries.
     pub(crate) fn begin(&mut self, padded_len: usize) {
+        if self.costs.len() < padded_len {
+            self.costs.resize(padded_len, Cost::ZERO);
+        }
+        self.begin_stamps(padded_len);
+    }
+
+    /// [`begin`](Self::begin) for the cost-aware A*: the same stamps, and the `f64` array for
+    /// its `g` values instead of the exact costs (which it leaves unallocated).
+    pub(crate) fn begin_weighted(&mut self, padded_len: usize) {
+        if self.weighted.len() < padded_len {
+            self.weighted.resize(padded_len, 0.0);
+        }
+        self.begin_stamps(padded_len);
+    }
+
+    /// Grows the stamps and starts a new generation. Each planner sizes its own cost array
+    /// first, by that array's own length: the stamps may have grown for the other planner.
+    fn begin_stamps(&mut self, padded_len: usize) {
         if self.stamps.len() < padded_len {
             self.stamps.resize(padded_len, 0);
-            self.costs.resize(padded_len, Cost::ZERO);
         }
         if self.generation == MAX_GENERATION {
             self.stamps.fill(0);
@@ -59,6 +86,7 @@ impl Scratch {
     pub fn memory_bytes(&self) -> usize {
         self.stamps.capacity() * std::mem::size_of::<u16>()
             + self.costs.capacity() * std::mem::size_of::<Cost>()
+            + self.weighted.capacity() * std::mem::size_of::<f64>()
             + self.open.memory_bytes()
             + self.path.capacity() * std::mem::size_of::<Cell>()
     }
@@ -116,6 +144,20 @@ impl Scratch {
         debug_assert!(direction <= u32::from(DIRECTION_MASK));
         self.stamps[cell] = self.generation << GENERATION_SHIFT | direction as u16;
         self.costs[cell] = cost;
+    }
+
+    /// The best weighted cost found so far to a seen cell (cost-aware A* only).
+    #[inline(always)]
+    pub(crate) fn weighted(&self, cell: usize) -> f64 {
+        self.weighted[cell]
+    }
+
+    /// [`reach`](Self::reach) with a weighted cost (cost-aware A* only).
+    #[inline(always)]
+    pub(crate) fn reach_weighted(&mut self, cell: usize, g: f64, direction: u32) {
+        debug_assert!(direction <= u32::from(DIRECTION_MASK));
+        self.stamps[cell] = self.generation << GENERATION_SHIFT | direction as u16;
+        self.weighted[cell] = g;
     }
 
     /// Marks a reached cell as expanded.
