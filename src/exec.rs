@@ -64,6 +64,9 @@ enum Task {
 }
 
 /// A [`Task`]'s result.
+// The plain plan stays unboxed like its task (no allocation for it); an answer is moved once,
+// through the reply channel, so its size costs a copy of a few hundred bytes at most.
+#[allow(clippy::large_enum_variant)]
 enum Answer {
     Plan(Result<Plan, PlanError>),
     Route(Box<Result<RoutePlan, RouteError>>),

@@ -320,7 +320,7 @@ mod tests {
 
     #[test]
     fn cost_travel_multipliers_must_be_finite_and_within_0_to_1000() {
-        for m in [f64::NAN, f64::INFINITY, -1e-9, -1.0, 1000.000_001, 1e9] {
+        for m in [f64::NAN, f64::INFINITY, -1e-9, -1.0, 1_000.000_001, 1e9] {
             let q = Query {
                 cost_travel_multiplier: m,
                 ..Query::new(Cell::new(0, 0), Cell::new(1, 1))

@@ -1,0 +1,569 @@
+//! Cost-aware planning against a plain reference on random costmaps.
+//!
+//! The cost-aware A* rounds its weights onto a per-query power-of-two grid so that its `f64`
+//! sums are exact (see `src/search/costed.rs`), reads the layer through padded-index offsets,
+//! and shares its scratch stamps with the uniform planners; the improved A* mirrors its edge
+//! costs in the backward search. Each of those can be wrong without an example noticing. The
+//! reference here is a textbook Dijkstra (a `BinaryHeap`, `f64`, the moves written out) that reads
+//! the case's own cost bytes, never the `Grid` or the `CostLayer`, with Smac 2D's model: a move
+//! of length `len` into a cell of cost `c` costs `len · (1 + m · c / 252)`.
+//!
+//! Cases are up to 40 × 40 cells, half of them drawn from a small palette of costs (many equal
+//! costs, so many equally good paths), with multipliers 0, 1e-3, 2, 1000 or anything in 0..10.
+//! The grid blocks every cell of cost 253 or more (unknown, 255, only when the case allows
+//! unknown space; then it costs 255 like any other value). Fixed seed, no persistence files.
+//!
+//! Run: `cargo test --release --test costed`.
+
+mod common;
+
+use common::{check_cells, reference_cost, Occupancy, Rules};
+use gridplan::grid::{Cell, CostLayer, Grid};
+use gridplan::search::{
+    plan, Algorithm, Heuristic, MapView, Meeting, Neighborhood, Plan, PlanError, PreparedMap,
+    Preset, Query, QueryError, Scratch, Stop,
+};
+use ordered_float::OrderedFloat;
+use proptest::collection::vec;
+use proptest::prelude::*;
+use proptest::sample::select;
+use proptest::test_runner::{RngAlgorithm, RngSeed};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::sync::Arc;
+
+/// Relative agreement demanded of least costs: the planner's rounding bound on these maps is
+/// below 5e-10 (`costed.rs`), the reference's own far below that.
+const TOLERANCE: f64 = 1e-9;
+
+const MAX_SIDE: u32 = 40;
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x636f_7374_6d61_7073), // "costmaps"
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+/// A random costmap with two passable endpoints, kept as plain bytes.
+#[derive(Clone)]
+struct Costmap {
+    width: u32,
+    height: u32,
+    /// Row-major, Nav2's scale.
+    costs: Vec<u8>,
+    /// Whether unknown cells (255) are passable.
+    allow_unknown: bool,
+    start: Cell,
+    goal: Cell,
+}
+
+/// Rows of `S`, `G`, `@` (253, 254), `?` (255) and `0`..`9` for cost / 26, then the bytes
+/// themselves, so a shrunk failure is readable.
+impl std::fmt::Debug for Costmap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "Costmap {}x{} start {:?} goal {:?} allow_unknown {}",
+            self.width, self.height, self.start, self.goal, self.allow_unknown
+        )?;
+        for y in 0..self.height {
+            let row: String = (0..self.width)
+                .map(|x| match (Cell::new(x, y), self.cost(x as i64, y as i64)) {
+                    (c, _) if c == self.start => 'S',
+                    (c, _) if c == self.goal => 'G',
+                    (_, 253 | 254) => '@',
+                    (_, 255) => '?',
+                    (_, cost) => char::from(b'0' + cost / 26),
+                })
+                .collect();
+            writeln!(f, "  {row}")?;
+        }
+        writeln!(f, "  costs {:?}", self.costs)
+    }
+}
+
+impl Costmap {
+    fn cost(&self, x: i64, y: i64) -> u8 {
+        self.costs[(y * self.width as i64 + x) as usize]
+    }
+
+    /// The map store's rule: at or above 253 is blocked, unknown only unless allowed.
+    fn passable_cost(cost: u8, allow_unknown: bool) -> bool {
+        cost < 253 || (allow_unknown && cost == 255)
+    }
+
+    fn passable(&self, x: i64, y: i64) -> bool {
+        let on_map = (0..self.width as i64).contains(&x) && (0..self.height as i64).contains(&y);
+        on_map && Self::passable_cost(self.cost(x, y), self.allow_unknown)
+    }
+
+    fn grid(&self) -> Grid {
+        Grid::from_fn(self.width, self.height, |x, y| {
+            self.passable(x as i64, y as i64)
+        })
+    }
+
+    fn layer(&self) -> CostLayer {
+        CostLayer::from_costs(self.width, self.height, self.costs.clone()).unwrap()
+    }
+
+    fn xy(c: Cell) -> (i64, i64) {
+        (c.x as i64, c.y as i64)
+    }
+}
+
+/// The checker and the geometric reference see the costmap's passable cells.
+impl Occupancy for Costmap {
+    fn size(&self) -> (i64, i64) {
+        (self.width as i64, self.height as i64)
+    }
+
+    fn is_free(&self, x: i64, y: i64) -> bool {
+        self.passable(x, y)
+    }
+}
+
+/// Smac 2D's cost of a move of `length` into a cell of cost `cost`.
+fn step_cost(length: f64, cost: u8, m: f64) -> f64 {
+    length * (1.0 + m * f64::from(cost) / 252.0)
+}
+
+/// The objective of `path` recomputed move by move (straight 1, diagonal √2, knight √5).
+fn weighted_cost(map: &Costmap, path: &[Cell], m: f64) -> f64 {
+    path.windows(2)
+        .map(|p| {
+            let (dx, dy) = (p[1].x.abs_diff(p[0].x), p[1].y.abs_diff(p[0].y));
+            let length = f64::from(dx * dx + dy * dy).sqrt();
+            step_cost(length, map.cost(p[1].x as i64, p[1].y as i64), m)
+        })
+        .sum()
+}
+
+/// Textbook Dijkstra on the costmap's bytes: the least cost from start to goal on 4 or 8
+/// neighbours without corner cutting, or `None`.
+fn reference(map: &Costmap, m: f64, neighbours: u8) -> Option<f64> {
+    let straight = [(0, -1), (1, 0), (0, 1), (-1, 0)];
+    let diagonal = [(1, -1), (1, 1), (-1, 1), (-1, -1)];
+    let moves: Vec<(i64, i64)> = match neighbours {
+        4 => straight.to_vec(),
+        _ => straight.iter().chain(&diagonal).copied().collect(),
+    };
+    let (w, h) = (map.width as usize, map.height as usize);
+    let mut done = vec![false; w * h];
+    let mut heap = BinaryHeap::new();
+    let start = Costmap::xy(map.start);
+    heap.push(Reverse((OrderedFloat(0.0), start.0, start.1)));
+    while let Some(Reverse((OrderedFloat(d), x, y))) = heap.pop() {
+        let i = y as usize * w + x as usize;
+        if done[i] {
+            continue; // a stale entry of a cell already settled
+        }
+        done[i] = true;
+        if (x, y) == Costmap::xy(map.goal) {
+            return Some(d);
+        }
+        for &(dx, dy) in &moves {
+            let (nx, ny) = (x + dx, y + dy);
+            let diagonal = dx != 0 && dy != 0;
+            let legal = map.passable(nx, ny)
+                && (!diagonal || (map.passable(x + dx, y) && map.passable(x, y + dy)));
+            if legal && !done[ny as usize * w + nx as usize] {
+                let length = if diagonal { 2f64.sqrt() } else { 1.0 };
+                let next = d + step_cost(length, map.cost(nx, ny), m);
+                heap.push(Reverse((OrderedFloat(next), nx, ny)));
+            }
+        }
+    }
+    None
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TOLERANCE * a.abs().max(b.abs()).max(1.0)
+}
+
+/// Costs drawn from a palette (many equal costs) or from the whole scale, mostly passable.
+fn costmap() -> impl Strategy<Value = Costmap> {
+    (1..=MAX_SIDE, 1..=MAX_SIDE, any::<bool>(), any::<bool>()).prop_flat_map(
+        |(width, height, palette, allow_unknown)| {
+            let cells = (width * height) as usize;
+            let cost = if palette {
+                select(vec![0u8, 0, 0, 0, 40, 40, 128, 252, 253, 254, 255]).boxed()
+            } else {
+                prop_oneof![6 => 0u8..=252, 1 => 253u8..=255].boxed()
+            };
+            (vec(cost, cells), 0..width, 0..height, 0..width, 0..height).prop_map(
+                move |(mut costs, sx, sy, gx, gy)| {
+                    for (x, y) in [(sx, sy), (gx, gy)] {
+                        let c = &mut costs[(y * width + x) as usize];
+                        if !Costmap::passable_cost(*c, allow_unknown) {
+                            *c %= 253;
+                        }
+                    }
+                    Costmap {
+                        width,
+                        height,
+                        costs,
+                        allow_unknown,
+                        start: Cell::new(sx, sy),
+                        goal: Cell::new(gx, gy),
+                    }
+                },
+            )
+        },
+    )
+}
+
+fn multiplier() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), Just(1e-3), Just(2.0), Just(1000.0), 0.0f64..10.0]
+}
+
+/// Plans `query` on the costmap's grid with its layer.
+fn plan_costed(map: &Costmap, query: &Query, scratch: &mut Scratch) -> Result<Plan, PlanError> {
+    let (grid, layer) = (map.grid(), map.layer());
+    plan(
+        MapView::with_costs(&grid, &layer),
+        query,
+        scratch,
+        &Stop::never(),
+    )
+}
+
+/// Everything a plan on a costmap must satisfy whatever the planner: legal moves over passable
+/// cells only, its length, its objective and its cell costs as recomputed here.
+fn check_plan(map: &Costmap, query: &Query, plan: &Plan) -> Result<(), TestCaseError> {
+    let length = check_cells(map, &plan.path, map.start, map.goal, Rules::of(query))
+        .map_err(TestCaseError::fail)?;
+    prop_assert!(close(plan.cost, length), "length {} vs {length}", plan.cost);
+    for c in &plan.path {
+        let cost = map.cost(c.x as i64, c.y as i64);
+        prop_assert!(
+            cost < 253 || (map.allow_unknown && cost == 255),
+            "{c:?} costs {cost}"
+        );
+    }
+    let weighted = plan
+        .weighted_cost
+        .expect("a costed plan has a weighted cost");
+    let recomputed = weighted_cost(map, &plan.path, query.cost_travel_multiplier);
+    prop_assert!(close(weighted, recomputed), "{weighted} vs {recomputed}");
+    let costs = plan.path_costs.expect("a costed plan has path costs");
+    let cell_costs: Vec<u8> = plan
+        .path
+        .iter()
+        .map(|c| map.cost(c.x as i64, c.y as i64))
+        .collect();
+    prop_assert_eq!(costs.max_cost, *cell_costs.iter().max().unwrap());
+    let mean = cell_costs.iter().map(|&c| f64::from(c)).sum::<f64>() / cell_costs.len() as f64;
+    prop_assert!(
+        close(costs.mean_cost, mean),
+        "{} vs {mean}",
+        costs.mean_cost
+    );
+    Ok(())
+}
+
+/// The optimal cost-aware settings: the fast planner on 4 and 8 neighbours (A* with each
+/// admissible heuristic, Dijkstra), and the general planner's optimal routes (bidirectional
+/// with the optimal meeting rule, which exercises the mirrored backward costs; recorded cells).
+fn optimal_settings(map: &Costmap, m: f64) -> Vec<(Query, u8)> {
+    let base = Query {
+        cost_travel_multiplier: m,
+        ..Query::new(map.start, map.goal)
+    };
+    let on = |algorithm, neighborhood, heuristic| Query {
+        algorithm,
+        neighborhood,
+        heuristic,
+        ..base.clone()
+    };
+    let (eight, four) = (Neighborhood::Eight, Neighborhood::Four);
+    vec![
+        (on(Algorithm::AStar, eight, None), 8),
+        (on(Algorithm::Dijkstra, eight, None), 8),
+        (on(Algorithm::AStar, eight, Some(Heuristic::Euclidean)), 8),
+        (on(Algorithm::AStar, eight, Some(Heuristic::Chebyshev)), 8),
+        (on(Algorithm::AStar, four, None), 4),
+        (on(Algorithm::Dijkstra, four, None), 4),
+        (
+            Query {
+                bidirectional: Some(Meeting::Optimal),
+                ..base.clone()
+            },
+            8,
+        ),
+        (
+            Query {
+                bidirectional: Some(Meeting::Optimal),
+                neighborhood: four,
+                ..base.clone()
+            },
+            4,
+        ),
+        (
+            Query {
+                record_expanded: true,
+                ..base.clone()
+            },
+            8,
+        ),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(400))]
+
+    /// Cost-aware `astar` and `dijkstra` (and the general planner's optimal modes) find the
+    /// reference's least cost, on paths that are legal move by move and weighed right.
+    #[test]
+    fn cost_aware_planners_find_the_least_cost(map in costmap(), m in multiplier()) {
+        // One scratch for every setting: the weighted and the exact planners share its stamps.
+        let mut scratch = Scratch::default();
+        for (query, neighbours) in optimal_settings(&map, m) {
+            let expected = reference(&map, m, neighbours);
+            match (plan_costed(&map, &query, &mut scratch), expected) {
+                (Ok(plan), Some(best)) => {
+                    check_plan(&map, &query, &plan)?;
+                    let got = plan.weighted_cost.unwrap();
+                    prop_assert!(close(got, best), "{query:?}: {got} vs reference {best}");
+                    prop_assert!(plan.optimal, "{query:?}");
+                }
+                (Err(PlanError::NoPath(_)), None) => {}
+                (got, expected) => {
+                    prop_assert!(false, "{query:?}: {got:?} but the reference says {expected:?}");
+                }
+            }
+        }
+    }
+
+    /// With multiplier 0 the objective is the length: the geometric optimum that today's A*
+    /// finds on the same grid without a layer.
+    #[test]
+    fn multiplier_zero_plans_geometrically(map in costmap()) {
+        let query = Query {
+            cost_travel_multiplier: 0.0,
+            ..Query::new(map.start, map.goal)
+        };
+        let grid = map.grid();
+        let uniform = plan(&grid, &query, &mut Scratch::default(), &Stop::never());
+        let costed = plan_costed(&map, &query, &mut Scratch::default());
+        let geometric = reference_cost(&map, Costmap::xy(map.start), Costmap::xy(map.goal), 8);
+        match (uniform, costed) {
+            (Ok(uniform), Ok(costed)) => {
+                check_plan(&map, &query, &costed)?;
+                let weighted = costed.weighted_cost.unwrap();
+                prop_assert!(close(weighted, uniform.cost), "{weighted} vs {}", uniform.cost);
+                prop_assert!(close(costed.cost, uniform.cost));
+                prop_assert!(close(uniform.cost, geometric.unwrap()));
+                prop_assert!(uniform.weighted_cost.is_none() && uniform.path_costs.is_none());
+            }
+            (Err(PlanError::NoPath(_)), Err(PlanError::NoPath(_))) => {
+                prop_assert!(geometric.is_none());
+            }
+            (a, b) => prop_assert!(false, "uniform {a:?}, costed {b:?}"),
+        }
+    }
+
+    /// The paper's improved A* (bidirectional first meeting, the 16-8 neighbourhood with its
+    /// fallback, the adaptive weight, the turn penalty, the paper's corner rule) on a costmap:
+    /// valid paths whose objective is recomputed exactly, whenever the reference finds one.
+    #[test]
+    fn improved_astar_on_a_costmap_returns_valid_weighed_paths(
+        map in costmap(),
+        m in multiplier(),
+    ) {
+        let query = Query {
+            cost_travel_multiplier: m,
+            ..Preset::Paper.query(map.start, map.goal)
+        };
+        match plan_costed(&map, &query, &mut Scratch::default()) {
+            Ok(plan) => {
+                check_plan(&map, &query, &plan)?;
+                prop_assert!(!plan.optimal);
+                // Every move costs at least its length.
+                prop_assert!(plan.weighted_cost.unwrap() >= plan.cost * (1.0 - TOLERANCE));
+            }
+            Err(PlanError::NoPath(_)) => {
+                // The paper's moves reach at least what 8 neighbours without corner cutting do.
+                prop_assert!(reference(&map, m, 8).is_none());
+            }
+            Err(e) => prop_assert!(false, "{e:?}"),
+        }
+    }
+}
+
+/// A band of cost 200 across the straight line: at m = 2 the path goes round it, at m = 0 it
+/// goes straight through.
+#[test]
+fn a_costly_band_is_avoided_unless_costs_do_not_count() {
+    #[rustfmt::skip]
+    let costs = vec![
+        0, 0, 0, 0, 0,
+        0, 200, 200, 200, 0,
+        0, 0, 0, 0, 0,
+    ];
+    let map = Costmap {
+        width: 5,
+        height: 3,
+        costs,
+        allow_unknown: false,
+        start: Cell::new(0, 1),
+        goal: Cell::new(4, 1),
+    };
+    let query = |m| Query {
+        cost_travel_multiplier: m,
+        ..Query::new(map.start, map.goal)
+    };
+    let round = plan_costed(&map, &query(2.0), &mut Scratch::default()).unwrap();
+    assert!(round.path.iter().all(|c| c.y != 1 || c.x == 0 || c.x == 4));
+    let expected = 2.0 + 2.0 * 2f64.sqrt();
+    assert!(close(round.weighted_cost.unwrap(), expected), "{round:?}");
+    assert_eq!(round.path_costs.unwrap().max_cost, 0);
+    let straight = plan_costed(&map, &query(0.0), &mut Scratch::default()).unwrap();
+    assert_eq!(straight.path.len(), 5);
+    assert!(close(straight.weighted_cost.unwrap(), 4.0));
+    assert_eq!(straight.path_costs.unwrap().max_cost, 200);
+    assert!(close(straight.path_costs.unwrap().mean_cost, 120.0));
+}
+
+#[test]
+fn jps_is_refused_on_a_cost_layer_and_names_astar() {
+    let grid = Grid::from_fn(8, 8, |_, _| true);
+    let layer = CostLayer::from_costs(8, 8, vec![0; 64]).unwrap();
+    let query = Query {
+        algorithm: Algorithm::Jps,
+        ..Query::new(Cell::new(0, 0), Cell::new(7, 7))
+    };
+    let view = MapView::with_costs(&grid, &layer);
+    let refused = plan(view, &query, &mut Scratch::default(), &Stop::never());
+    assert_eq!(
+        refused,
+        Err(PlanError::InvalidQuery(QueryError::JpsNeedsUniformCosts))
+    );
+    let message = QueryError::JpsNeedsUniformCosts.to_string();
+    assert_eq!(
+        message,
+        "jps needs uniform costs; on a cost layer use astar"
+    );
+    // Even when there is nothing to search.
+    let here = Query {
+        goal: query.start,
+        ..query.clone()
+    };
+    let refused = plan(view, &here, &mut Scratch::default(), &Stop::never());
+    assert!(matches!(refused, Err(PlanError::InvalidQuery(_))));
+    // Without a layer jps plans as ever.
+    assert!(plan(&grid, &query, &mut Scratch::default(), &Stop::never()).is_ok());
+}
+
+#[test]
+fn a_layer_of_another_size_is_refused() {
+    let grid = Grid::from_fn(8, 8, |_, _| true);
+    let layer = CostLayer::from_costs(8, 7, vec![0; 56]).unwrap();
+    let query = Query::new(Cell::new(0, 0), Cell::new(7, 7));
+    let refused = plan(
+        MapView::with_costs(&grid, &layer),
+        &query,
+        &mut Scratch::default(),
+        &Stop::never(),
+    );
+    let expected = QueryError::CostLayerMismatch {
+        grid_width: 8,
+        grid_height: 8,
+        layer_width: 8,
+        layer_height: 7,
+    };
+    assert_eq!(refused, Err(PlanError::InvalidQuery(expected.clone())));
+    assert_eq!(
+        expected.to_string(),
+        "the cost layer is 8 x 7 but the map is 8 x 8"
+    );
+}
+
+#[test]
+fn an_invalid_multiplier_is_refused_naming_the_field() {
+    let grid = Grid::from_fn(4, 4, |_, _| true);
+    let layer = CostLayer::from_costs(4, 4, vec![0; 16]).unwrap();
+    for m in [f64::NAN, -0.5, 1000.5] {
+        let query = Query {
+            cost_travel_multiplier: m,
+            ..Query::new(Cell::new(0, 0), Cell::new(3, 3))
+        };
+        let refused = plan(
+            MapView::with_costs(&grid, &layer),
+            &query,
+            &mut Scratch::default(),
+            &Stop::never(),
+        );
+        let Err(PlanError::InvalidQuery(e)) = refused else {
+            panic!("{m}: {refused:?}");
+        };
+        assert!(e.to_string().contains("cost_travel_multiplier"), "{e}");
+    }
+}
+
+/// One scratch serving uniform and costed queries on maps of different sizes, in the order
+/// that would read past an array sized for the other planner.
+#[test]
+fn one_scratch_serves_uniform_and_costed_queries_on_growing_maps() {
+    let mut scratch = Scratch::default();
+    let small = Grid::from_fn(10, 10, |x, y| (x * 3 + y) % 7 != 0);
+    let big = Grid::from_fn(60, 50, |x, y| (x * 3 + y) % 7 != 0);
+    let big_layer =
+        CostLayer::from_costs(60, 50, (0..3000).map(|i| (i % 97) as u8).collect()).unwrap();
+    let corner = |grid: &Grid| Cell::new(grid.width() - 1, grid.height() - 1);
+    let uniform = |grid: &Grid, scratch: &mut Scratch| {
+        let query = Query::new(Cell::new(1, 0), corner(grid));
+        plan(grid, &query, scratch, &Stop::never()).unwrap()
+    };
+    let on_small = uniform(&small, &mut scratch);
+    let costed_query = Query::new(Cell::new(1, 0), corner(&big));
+    let costed = plan(
+        MapView::with_costs(&big, &big_layer),
+        &costed_query,
+        &mut scratch,
+        &Stop::never(),
+    )
+    .unwrap();
+    let on_big = uniform(&big, &mut scratch);
+    assert!(costed.weighted_cost.unwrap() > on_big.cost);
+    // The same answers as with fresh memory.
+    assert_eq!(on_small.path, uniform(&small, &mut Scratch::default()).path);
+    assert_eq!(on_big.path, uniform(&big, &mut Scratch::default()).path);
+    let fresh = plan(
+        MapView::with_costs(&big, &big_layer),
+        &costed_query,
+        &mut Scratch::default(),
+        &Stop::never(),
+    )
+    .unwrap();
+    assert_eq!(costed.path, fresh.path);
+}
+
+/// A prepared map carries its layer to the planner; without one nothing is weighed.
+#[test]
+fn a_prepared_map_plans_on_its_cost_layer() {
+    let grid = Grid::from_fn(30, 30, |_, _| true);
+    let costs: Vec<u8> = (0..900)
+        .map(|i| if i % 30 == 15 { 250 } else { 0 })
+        .collect();
+    let layer = Arc::new(CostLayer::from_costs(30, 30, costs).unwrap());
+    let plain = PreparedMap::new(grid.clone());
+    let costed = PreparedMap::new(grid).with_costs(Some(layer));
+    let query = Query::new(Cell::new(0, 0), Cell::new(29, 29));
+    let mut scratch = Scratch::default();
+    let weighed = plan(&costed, &query, &mut scratch, &Stop::never()).unwrap();
+    let unweighed = plan(&plain, &query, &mut scratch, &Stop::never()).unwrap();
+    assert!(weighed.weighted_cost.is_some() && unweighed.weighted_cost.is_none());
+    // Column 15 must be crossed once; the cheapest crossing is a single straight step.
+    assert_eq!(weighed.path_costs.unwrap().max_cost, 250);
+    let jps = Query {
+        algorithm: Algorithm::Jps,
+        ..query
+    };
+    assert!(plan(&plain, &jps, &mut scratch, &Stop::never()).is_ok());
+    assert!(plan(&costed, &jps, &mut scratch, &Stop::never()).is_err());
+}
