@@ -567,3 +567,234 @@ fn a_prepared_map_plans_on_its_cost_layer() {
     assert!(plan(&plain, &jps, &mut scratch, &Stop::never()).is_ok());
     assert!(plan(&costed, &jps, &mut scratch, &Stop::never()).is_err());
 }
+
+/// A rough timing, not a test: one cost-aware A* corner to corner on a 2000 × 2000 costmap
+/// (random rectangles, an inflation-like decay around them), beside today's A* on the same grid
+/// and the `pathfinding` crate's A* with the same cost function. Prints; asserts only that all
+/// agree. Run: `cargo test --release --test costed -- --ignored --nocapture timing`.
+#[test]
+#[ignore = "a timing to read, run by hand in release"]
+fn timing_costed_astar_on_a_2000_square_costmap() {
+    use std::time::Instant;
+    let side = 2000u32;
+    let map = inflated_rectangles(side, 400, 0x5eed);
+    let (grid, layer) = (map.grid(), map.layer());
+    let view = MapView::with_costs(&grid, &layer);
+    let mut scratch = Scratch::default();
+    for m in [2.0, 0.0] {
+        let query = Query {
+            cost_travel_multiplier: m,
+            ..Query::new(map.start, map.goal)
+        };
+        plan(view, &query, &mut scratch, &Stop::never()).unwrap(); // warm-up
+        let started = Instant::now();
+        let found = plan(view, &query, &mut scratch, &Stop::never()).unwrap();
+        let costed = started.elapsed();
+        println!(
+            "costed astar m={m}: {costed:?}, {} expanded, objective {:.3}, length {:.3}",
+            found.stats.counts.expanded,
+            found.weighted_cost.unwrap(),
+            found.cost
+        );
+        let started = Instant::now();
+        let theirs = pathfinding_costed(&map, m);
+        println!(
+            "pathfinding astar m={m}: {:?}, objective {theirs:.3}",
+            started.elapsed()
+        );
+        assert!((theirs - found.weighted_cost.unwrap()).abs() < 1e-6 * theirs);
+    }
+    let query = Query::new(map.start, map.goal);
+    plan(&grid, &query, &mut scratch, &Stop::never()).unwrap();
+    let started = Instant::now();
+    let uniform = plan(&grid, &query, &mut scratch, &Stop::never()).unwrap();
+    println!(
+        "uniform astar: {:?}, {} expanded, length {:.3}",
+        started.elapsed(),
+        uniform.stats.counts.expanded,
+        uniform.cost
+    );
+}
+
+/// A linear congruential generator: numbers below `below`.
+fn lcg(seed: u64) -> impl FnMut(u32) -> u32 {
+    let mut state = seed;
+    move |below| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 33) % u64::from(below)) as u32
+    }
+}
+
+/// `count` random rectangles inflated ([`inflate`]) at 0.5 per cell out to 12 cells; endpoints
+/// near opposite corners.
+fn inflated_rectangles(side: u32, count: usize, seed: u64) -> Costmap {
+    let mut next = lcg(seed);
+    let n = side as usize;
+    let mut lethal = vec![false; n * n];
+    for _ in 0..count {
+        let (x0, y0, w, h) = (next(side), next(side), 5 + next(60), 5 + next(60));
+        for y in y0..(y0 + h).min(side) {
+            for x in x0..(x0 + w).min(side) {
+                lethal[y as usize * n + x as usize] = true;
+            }
+        }
+    }
+    let mut costs = inflate(side, &lethal, 0.5, 12);
+    let (start, goal) = (Cell::new(10, 10), Cell::new(side - 11, side - 11));
+    for c in [start, goal] {
+        costs[c.y as usize * n + c.x as usize] = 0;
+    }
+    Costmap {
+        width: side,
+        height: side,
+        costs,
+        allow_unknown: false,
+        start,
+        goal,
+    }
+}
+
+/// A rough inflation for timings (the real one is Euclidean): with `d` the 8-neighbour step
+/// distance to the nearest lethal cell, 254 at 0, 253 within 2, ⌊252 · e^(−decay (d − 2))⌋ out
+/// to `radius`, then 0.
+fn inflate(side: u32, lethal: &[bool], decay: f64, radius: u32) -> Vec<u8> {
+    let n = side as usize;
+    let mut distance = vec![u32::MAX; n * n];
+    let mut frontier = Vec::new();
+    for (i, _) in lethal.iter().enumerate().filter(|(_, &l)| l) {
+        distance[i] = 0;
+        frontier.push(((i % n) as i64, (i / n) as i64));
+    }
+    let mut d = 0;
+    while !frontier.is_empty() && d < radius {
+        d += 1;
+        let mut grown = Vec::new();
+        for (x, y) in frontier {
+            for (dx, dy) in [
+                (0, 1),
+                (1, 0),
+                (0, -1),
+                (-1, 0),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (nx, ny) = (x + dx, y + dy);
+                if (0..n as i64).contains(&nx) && (0..n as i64).contains(&ny) {
+                    let i = ny as usize * n + nx as usize;
+                    if distance[i] == u32::MAX {
+                        distance[i] = d;
+                        grown.push((nx, ny));
+                    }
+                }
+            }
+        }
+        frontier = grown;
+    }
+    distance
+        .iter()
+        .map(|&d| match d {
+            0 => 254,
+            1 | 2 => 253,
+            u32::MAX => 0,
+            d => (252.0 * (-decay * (d as f64 - 2.0)).exp()) as u8,
+        })
+        .collect()
+}
+
+/// Nav2's `100by100_10` (2000 × 2000 at 5 cm) roughly inflated (0.55 m, k = 3 per metre, a
+/// 0.1 m robot) and 20 pairs drawn as Nav2's planner benchmark draws them: cost below 210, at
+/// least 100 cells from the border, more than 3 m apart. Prints the median and the worst.
+/// Run: `cargo test --release --test costed -- --ignored --nocapture timing`.
+#[test]
+#[ignore = "a timing to read, run by hand in release"]
+fn timing_costed_astar_on_100by100_10() {
+    use common::{robot_file, robot_text};
+    use gridplan::grid::{load_nav2, parse_map_yaml, MapLimits};
+    use std::time::{Duration, Instant};
+    let yaml = parse_map_yaml(&robot_text("100by100_10.yaml")).unwrap();
+    let data = load_nav2(&yaml, &robot_file("100by100_10.pgm"), &MapLimits::default()).unwrap();
+    let (side, walls) = (data.grid().width(), data.grid());
+    assert_eq!((side, walls.height()), (2000, 2000));
+    let lethal: Vec<bool> = (0..side * side)
+        .map(|i| !walls.is_free(Cell::new(i % side, i / side)))
+        .collect();
+    let costs = inflate(side, &lethal, 3.0 * 0.05, 11);
+    let layer = CostLayer::from_costs(side, side, costs.clone()).unwrap();
+    let grid = Grid::from_fn(side, side, |x, y| costs[(y * side + x) as usize] < 253);
+    let mut next = lcg(7);
+    let mut pick = || loop {
+        let c = Cell::new(100 + next(side - 200), 100 + next(side - 200));
+        if costs[(c.y * side + c.x) as usize] < 210 {
+            return c;
+        }
+    };
+    let mut scratch = Scratch::default();
+    let (mut times, mut expanded) = (Vec::new(), Vec::new());
+    while times.len() < 20 {
+        let (start, goal) = (pick(), pick());
+        let apart = f64::from(start.x.abs_diff(goal.x)).hypot(f64::from(start.y.abs_diff(goal.y)));
+        if apart <= 60.0 {
+            continue;
+        }
+        let query = Query::new(start, goal);
+        let view = MapView::with_costs(&grid, &layer);
+        let started = Instant::now();
+        match plan(view, &query, &mut scratch, &Stop::never()) {
+            Ok(found) => {
+                times.push(started.elapsed());
+                expanded.push(found.stats.counts.expanded);
+            }
+            Err(PlanError::NoPath(_)) => continue,
+            Err(e) => panic!("{e:?}"),
+        }
+    }
+    times.sort();
+    expanded.sort();
+    let median: Duration = times[times.len() / 2];
+    println!(
+        "100by100_10, 20 pairs: median {median:?}, worst {:?}; median {} expanded",
+        times[times.len() - 1],
+        expanded[expanded.len() / 2]
+    );
+}
+
+/// The `pathfinding` crate's A* with Smac 2D's move costs and the octile heuristic.
+fn pathfinding_costed(map: &Costmap, m: f64) -> f64 {
+    let goal = Costmap::xy(map.goal);
+    let successors = |&(x, y): &(i64, i64)| {
+        let mut next = Vec::with_capacity(8);
+        for (dx, dy) in [
+            (0, -1),
+            (1, 0),
+            (0, 1),
+            (-1, 0),
+            (1, -1),
+            (1, 1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            let diagonal = dx != 0 && dy != 0;
+            let legal = map.passable(x + dx, y + dy)
+                && (!diagonal || (map.passable(x + dx, y) && map.passable(x, y + dy)));
+            if legal {
+                let length = if diagonal { 2f64.sqrt() } else { 1.0 };
+                let cost = step_cost(length, map.cost(x + dx, y + dy), m);
+                next.push(((x + dx, y + dy), OrderedFloat(cost)));
+            }
+        }
+        next
+    };
+    let octile = |&(x, y): &(i64, i64)| {
+        let (dx, dy) = ((x - goal.0).abs() as f64, (y - goal.1).abs() as f64);
+        OrderedFloat(dx.max(dy) + (2f64.sqrt() - 1.0) * dx.min(dy))
+    };
+    let start = Costmap::xy(map.start);
+    pathfinding::prelude::astar(&start, successors, octile, |&c| c == goal)
+        .expect("the timing map has a path")
+        .1
+         .0
+}
