@@ -21,7 +21,7 @@ use common::{check_cells, reference_cost, Occupancy, Rules};
 use gridplan::grid::{Cell, CostLayer, Grid};
 use gridplan::search::{
     plan, Algorithm, Heuristic, MapView, Meeting, Neighborhood, Plan, PlanError, PreparedMap,
-    Preset, Query, QueryError, Scratch, Stop,
+    Preset, Query, QueryError, Scratch, Stop, COSTED_BYTES_PER_CELL,
 };
 use ordered_float::OrderedFloat;
 use proptest::collection::vec;
@@ -541,6 +541,27 @@ fn one_scratch_serves_uniform_and_costed_queries_on_growing_maps() {
     )
     .unwrap();
     assert_eq!(costed.path, fresh.path);
+}
+
+/// A worker that only plans on cost layers holds the stamps and the `f64` array, not the exact
+/// costs of the uniform planners: within the 12 bytes a cell of `tests/memory.rs`.
+#[test]
+fn a_costed_only_scratch_holds_its_own_array_and_not_the_exact_one() {
+    let grid = Grid::from_fn(200, 200, |x, y| (x * 7 + y * 3) % 13 != 0);
+    let costs = (0..40_000u32).map(|i| (i * 31 % 200) as u8).collect();
+    let layer = CostLayer::from_costs(200, 200, costs).unwrap();
+    let mut scratch = Scratch::default();
+    let query = Query::new(Cell::new(1, 0), Cell::new(199, 199));
+    let view = MapView::with_costs(&grid, &layer);
+    plan(view, &query, &mut scratch, &Stop::never()).unwrap();
+    let padded = grid.padded_len();
+    let held = scratch.memory_bytes();
+    assert_eq!(COSTED_BYTES_PER_CELL, 10);
+    assert!(held >= COSTED_BYTES_PER_CELL * padded, "{held}");
+    assert!(held < 12 * padded, "{held} bytes for {padded} padded cells");
+    // A uniform query on the same scratch adds the exact array.
+    plan(&grid, &query, &mut scratch, &Stop::never()).unwrap();
+    assert!(scratch.memory_bytes() >= (COSTED_BYTES_PER_CELL + 8) * padded);
 }
 
 /// A prepared map carries its layer to the planner; without one nothing is weighed.
