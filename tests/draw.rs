@@ -412,3 +412,66 @@ fn a_512_map_with_60k_expanded_cells_stays_small() {
     let start = element(&svg, "start").unwrap();
     assert_eq!(attr(start, "r"), "1.92");
 }
+
+/// FNV-1a over the document: a stable fingerprint to pin today's pictures byte for byte.
+fn fingerprint(svg: &str) -> u64 {
+    svg.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Pictures drawn before the cost layer existed, by name: the sample with every part, the
+/// bare sample, a big striped map with shaded runs, and a smoothed plan with its cells.
+fn pictures_without_costs() -> Vec<(&'static str, String)> {
+    use gridplan::search::{plan, Query, Scratch, Smoothing, Stop};
+    let (grid, path) = sample();
+    let smoothed = [(0.0, 0.0), (2.5, 2.75), (11.0, 6.0)];
+    let forward = [Cell::new(0, 0), Cell::new(1, 1)];
+    let backward = [Cell::new(11, 6), Cell::new(10, 6)];
+    let full = svg(&Picture {
+        path: &path,
+        smoothed: Some(&smoothed),
+        expanded_forward: &forward,
+        expanded_backward: &backward,
+        title: Some("full"),
+        ..bare(&grid)
+    });
+    let striped = Grid::from_fn(4000, 300, |x, _| x / 100 % 2 == 0);
+    let row: Vec<Cell> = (0..4000).map(|x| Cell::new(x, 150)).collect();
+    let big = svg(&Picture {
+        path: &row,
+        expanded_forward: &row,
+        ..bare(&striped)
+    });
+    let city = Grid::from_fn(64, 48, |x, y| (x / 4 * 7 + y / 4 * 13) % 11 != 5);
+    let query = Query {
+        smoothing: Smoothing::Bezier,
+        record_expanded: true,
+        ..Query::new(Cell::new(1, 1), Cell::new(62, 46))
+    };
+    let found = plan(&city, &query, &mut Scratch::default(), &Stop::never()).unwrap();
+    let planned = gridplan::draw::plan_svg(&city, &query, &found);
+    assert!(planned.contains(r#"id="smoothed""#) && planned.contains(r#"id="forward""#));
+    vec![
+        ("full", full),
+        ("bare", svg(&bare(&grid))),
+        ("big", big),
+        ("planned", planned),
+    ]
+}
+
+#[test]
+fn pictures_without_costs_are_unchanged() {
+    // Recorded from the drawing at d01b27c, before pictures knew about costs.
+    let pinned = [
+        ("full", 11_271_963_503_512_298_900),
+        ("bare", 7_117_810_093_333_245_612),
+        ("big", 3_418_297_017_111_779_858),
+        ("planned", 8_994_913_674_410_354_239),
+    ];
+    let drawn: Vec<_> = pictures_without_costs()
+        .into_iter()
+        .map(|(name, svg)| (name, fingerprint(&svg)))
+        .collect();
+    assert_eq!(drawn, pinned);
+}
