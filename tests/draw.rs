@@ -3,7 +3,7 @@
 //! maps large enough to be scaled down and merged.
 
 use gridplan::draw::{svg, Picture};
-use gridplan::grid::{Cell, Grid};
+use gridplan::grid::{Cell, CostLayer, Grid};
 
 // The palette the module documentation promises.
 const START: &str = "#1a9641";
@@ -13,6 +13,9 @@ const FORWARD: &str = "#a6d96a";
 const BACKWARD: &str = "#92c5de";
 const PATH: &str = "#d7191c";
 const SMOOTHED: &str = "#006d2c";
+const COST: &str = "#e6550d";
+const INSCRIBED: &str = "#9e9ac8";
+const BLOCKED: &str = "#333";
 /// The longest run of curve samples the picture replaces by one chord.
 const MAX_SPAN: usize = 256;
 
@@ -121,6 +124,7 @@ fn bare(grid: &Grid) -> Picture<'_> {
         expanded_forward: &[],
         expanded_backward: &[],
         title: None,
+        costs: None,
     }
 }
 
@@ -139,6 +143,7 @@ fn a_full_picture_is_well_formed() {
         expanded_forward: &forward,
         expanded_backward: &backward,
         title: Some("A* & <friends>"),
+        costs: None,
     });
     assert!(svg.starts_with(r#"<svg xmlns="http://www.w3.org/2000/svg" "#));
     assert!(svg.trim_end().ends_with("</svg>"));
@@ -343,6 +348,7 @@ fn big_maps_are_scaled_and_merged() {
         expanded_forward: &expanded,
         expanded_backward: &expanded,
         title: Some("big"),
+        costs: None,
     });
     balanced_tags(&svg);
     // 0.4-pixel cells: the map is 1600 pixels wide, plus margins.
@@ -392,6 +398,7 @@ fn a_512_map_with_60k_expanded_cells_stays_small() {
         expanded_forward: &forward,
         expanded_backward: &backward,
         title: Some("Improved A* on a 512 × 512 map"),
+        costs: None,
     });
     balanced_tags(&svg);
     assert!(svg.len() < 250_000, "{} bytes", svg.len());
@@ -452,6 +459,10 @@ fn pictures_without_costs() -> Vec<(&'static str, String)> {
     let found = plan(&city, &query, &mut Scratch::default(), &Stop::never()).unwrap();
     let planned = gridplan::draw::plan_svg(&city, &query, &found);
     assert!(planned.contains(r#"id="smoothed""#) && planned.contains(r#"id="forward""#));
+    let with_costs = |costs| gridplan::draw::plan_svg_with_costs(&city, costs, &query, &found);
+    assert_eq!(with_costs(None), planned);
+    let graded = CostLayer::from_costs(64, 48, vec![100; 64 * 48]).unwrap();
+    assert!(legend_labels(&with_costs(Some(&graded))).contains(&"cost"));
     vec![
         ("full", full),
         ("bare", svg(&bare(&grid))),
@@ -474,4 +485,239 @@ fn pictures_without_costs_are_unchanged() {
         .map(|(name, svg)| (name, fingerprint(&svg)))
         .collect();
     assert_eq!(drawn, pinned);
+}
+
+#[test]
+fn no_cost_layer_and_a_free_one_draw_the_same() {
+    let (grid, path) = sample();
+    let plain = Picture {
+        path: &path,
+        ..bare(&grid)
+    };
+    let free = CostLayer::from_costs(12, 8, vec![0; 96]).unwrap();
+    let other_size = CostLayer::from_costs(8, 12, vec![200; 96]).unwrap();
+    // Graded costs under blocked cells only: the obstacles cover the inscribed ring's rank.
+    let under_walls = CostLayer::from_costs(
+        12,
+        8,
+        (0..96)
+            .map(|i| if i % 12 == 5 && i < 72 { 254 } else { 0 })
+            .collect(),
+    )
+    .unwrap();
+    for costs in [&free, &other_size, &under_walls] {
+        assert_eq!(
+            svg(&Picture {
+                costs: Some(costs),
+                ..plain
+            }),
+            svg(&plain)
+        );
+    }
+}
+
+/// The sample's costs: 254 on its wall (column 5, rows 0..6), falling off with the distance
+/// to it on those rows — inscribed next to it, then 200, 120, 40 — and free below; and one
+/// unknown cell, (11, 7), which the grid leaves free as `allow_unknown` would.
+fn sample_costs() -> CostLayer {
+    let cost = |x: u32, y: u32| match (y < 6, x.abs_diff(5)) {
+        _ if (x, y) == (11, 7) => 255,
+        (false, _) => 0,
+        (true, 0) => 254,
+        (true, 1) => 253,
+        (true, 2) => 200,
+        (true, 3) => 120,
+        (true, 4) => 40,
+        _ => 0,
+    };
+    let costs = (0..8).flat_map(|y| (0..12).map(move |x| cost(x, y)));
+    CostLayer::from_costs(12, 8, costs.collect()).unwrap()
+}
+
+#[test]
+fn the_cost_layer_is_shaded_under_the_path() {
+    let (grid, path) = sample();
+    let costs = sample_costs();
+    let forward = [Cell::new(0, 0)];
+    let svg = svg(&Picture {
+        path: &path,
+        expanded_forward: &forward,
+        costs: Some(&costs),
+        ..bare(&grid)
+    });
+    balanced_tags(&svg);
+    // Above the grid lines, under the obstacles, the markers and the path.
+    let at = |needle: &str| svg.find(needle).unwrap_or_else(|| panic!("no {needle}"));
+    let shading = at(r#"<g id="costs""#);
+    assert!(at(r#"<path id="grid""#) < shading);
+    for above in [
+        r##"<path fill="#333""##,
+        r#"id="forward""#,
+        r##"<use href="#path""##,
+    ] {
+        assert!(shading < at(above), "{above}");
+    }
+    // Nested bands, one translucent warm path each up to the costliest graded band (200 is
+    // in band 4 of 5): each covers the cells in its band or costlier, the wall included, as
+    // one rectangle over the six wall rows.
+    let d = |id: &str| attr(element(&svg, id).unwrap(), "d");
+    assert_eq!(d("cost-1"), "M1 0h9v6h-9z");
+    assert_eq!(d("cost-3"), "M2 0h7v6h-7z");
+    assert_eq!(d("cost-4"), "M3 0h5v6h-5z");
+    assert!(element(&svg, "cost-5").is_none());
+    let band = element(&svg, "cost-2").unwrap();
+    assert_eq!(
+        (attr(band, "fill"), attr(band, "fill-opacity")),
+        (COST, "0.14")
+    );
+    // The inscribed cells in a stronger, distinct tint, run on under the wall; the unknown
+    // cell light grey.
+    assert_eq!(d("inscribed"), "M4 0h3v6h-3z");
+    assert_eq!(attr(element(&svg, "inscribed").unwrap(), "fill"), INSCRIBED);
+    assert_eq!(d("unknown"), "M11 7h1v1h-1z");
+    assert_eq!(attr(element(&svg, "unknown").unwrap(), "fill"), "#bdbdbd");
+    assert!(
+        element(&svg, "lethal").is_none(),
+        "the grid blocks the lethal cells"
+    );
+    assert_eq!(
+        legend_labels(&svg),
+        [
+            "start",
+            "goal",
+            "forward expanded",
+            "path",
+            "cost",
+            "inscribed",
+            "unknown"
+        ]
+    );
+    // The cost swatch steps from light to dark, one step per band.
+    let legend = &svg[at(r#"<g id="legend""#)..];
+    let steps: Vec<f64> = legend
+        .split(&format!(r#"fill="{COST}" fill-opacity=""#))
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
+        .collect();
+    assert_eq!(steps.len(), 5);
+    assert!(steps.windows(2).all(|p| p[0] < p[1]), "{steps:?}");
+    // The legend names only what shows: graded costs alone give just "cost".
+    let graded = CostLayer::from_costs(12, 8, vec![30; 96]).unwrap();
+    let svg = gridplan::draw::svg(&Picture {
+        costs: Some(&graded),
+        ..bare(&grid)
+    });
+    assert_eq!(legend_labels(&svg), ["start", "goal", "cost"]);
+    assert_eq!(
+        attr(element(&svg, "cost-1").unwrap(), "d"),
+        "M0 0h12v8h-12z"
+    );
+}
+
+#[test]
+fn lethal_cells_the_grid_leaves_free_are_drawn_as_obstacles() {
+    // A keep-out zone in the costs only: cells (1..3, 2) lethal on a free grid.
+    let grid = Grid::from_fn(12, 8, |_, _| true);
+    let costs = (0..96)
+        .map(|i| if (25..28).contains(&i) { 254 } else { 0 })
+        .collect();
+    let costs = CostLayer::from_costs(12, 8, costs).unwrap();
+    let svg = svg(&Picture {
+        costs: Some(&costs),
+        ..bare(&grid)
+    });
+    let lethal = element(&svg, "lethal").unwrap();
+    assert_eq!(
+        (attr(lethal, "fill"), attr(lethal, "d")),
+        (BLOCKED, "M1 2h3v1h-3z")
+    );
+    assert_eq!(legend_labels(&svg), ["start", "goal"]);
+}
+
+/// Nav2's inflation cost on a map with `resolution` metres per cell: 254 on obstacles, 253
+/// within `inscribed` metres, then ⌊252 · e^(−k (d − inscribed))⌋ out to `radius` metres. The
+/// distance d is a two-pass 3-4 chamfer, close enough to Euclidean for a picture.
+fn inflated(grid: &Grid, resolution: f64, inscribed: f64, radius: f64, k: f64) -> CostLayer {
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    let mut dist: Vec<u32> = (0..w * h)
+        .map(|i| {
+            let free = grid.is_free(Cell::new((i % w) as u32, (i / w) as u32));
+            if free {
+                u32::MAX / 2
+            } else {
+                0
+            }
+        })
+        .collect();
+    let steps = [(-1, -1, 4), (0, -1, 3), (1, -1, 4), (-1, 0, 3)];
+    for pass in 0..2 {
+        for j in 0..w * h {
+            let i = if pass == 0 { j } else { w * h - 1 - j };
+            let (x, y) = ((i % w) as i64, (i / w) as i64);
+            for &(dx, dy, step) in &steps {
+                let (dx, dy) = if pass == 0 { (dx, dy) } else { (-dx, -dy) };
+                let (nx, ny) = (x + dx, y + dy);
+                if nx >= 0 && ny >= 0 && (nx as usize) < w && (ny as usize) < h {
+                    let n = dist[ny as usize * w + nx as usize] + step;
+                    dist[i] = dist[i].min(n);
+                }
+            }
+        }
+    }
+    let costs = dist
+        .iter()
+        .map(|&d| {
+            let metres = d as f64 / 3.0 * resolution;
+            match d {
+                0 => 254,
+                _ if metres <= inscribed => 253,
+                _ if metres <= radius => (252.0 * (-k * (metres - inscribed)).exp()) as u8,
+                _ => 0,
+            }
+        })
+        .collect();
+    CostLayer::from_costs(w as u32, h as u32, costs).unwrap()
+}
+
+#[test]
+fn an_inflated_2000_map_stays_small() {
+    // Nav2's planner benchmark map (2000 × 2000 cells at 5 cm), inflated as Nav2's defaults
+    // and the Smac README's advice would: inscribed 0.22 m, radius 0.55 m, k = 3.
+    let map = gridplan::maps::load_nav2_file(
+        std::path::Path::new("../shared/robot-maps/100by100_10.yaml"),
+        &gridplan::grid::MapLimits::default(),
+    )
+    .unwrap();
+    let grid = map.grid();
+    let costs = inflated(grid, 0.05, 0.22, 0.55, 3.0);
+    let path: Vec<Cell> = (100..1900).map(|i| Cell::new(i, i)).collect();
+    let plain = Picture {
+        path: &path,
+        ..bare(grid)
+    };
+    let without = svg(&plain).len();
+    let svg = svg(&Picture {
+        costs: Some(&costs),
+        ..plain
+    });
+    balanced_tags(&svg);
+    let shading = svg.len() - without;
+    eprintln!("2000 × 2000: {without} bytes without costs, {shading} more with them");
+    for id in [
+        "cost-1",
+        "cost-2",
+        "cost-3",
+        "cost-4",
+        "cost-5",
+        "inscribed",
+    ] {
+        let d = attr(element(&svg, id).unwrap(), "d");
+        let rects = d.matches('z').count();
+        eprintln!("{id}: {rects} rectangles, {} bytes", d.len());
+        // Merged runs: a few per obstacle and block row, where cells number hundreds of
+        // thousands per band.
+        assert!(rects < 5_000, "{id}: {rects}");
+    }
+    assert!(legend_labels(&svg).ends_with(&["cost", "inscribed"]));
+    assert!(shading < 400_000, "{shading} bytes of shading");
 }

@@ -282,6 +282,7 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
                     expanded_forward: &m.plan.expanded_cells[0],
                     expanded_backward: &m.plan.expanded_cells[1],
                     title: Some(&title),
+                    costs: None,
                 });
                 std::fs::write(&file, picture).map_err(|e| format!("{}: {e}", file.display()))?;
             }

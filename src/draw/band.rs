@@ -1,5 +1,6 @@
 //! The band above the map: the title, and the legend with its entries laid out in rows.
 
+use super::costs::{inscribed_paint, level_paint, unknown_paint, LEVELS};
 use super::format::{escape, num};
 use super::layout::{
     text_px, ENDPOINT_PX, LEGEND_FONT_PX, LEGEND_ROW_PX, MARGIN_PX, MIN_TITLE_FONT_PX, SWATCH_PX,
@@ -20,6 +21,10 @@ pub(super) enum Item {
     Backward,
     Path,
     Smoothed,
+    /// The graded cost bands, a stepped swatch from cheap to costly.
+    Cost,
+    Inscribed,
+    Unknown,
 }
 
 impl Item {
@@ -33,6 +38,9 @@ impl Item {
             Item::Backward => "backward expanded",
             Item::Path => "path",
             Item::Smoothed => "smoothed curve",
+            Item::Cost => "cost",
+            Item::Inscribed => "inscribed",
+            Item::Unknown => "unknown",
         }
     }
 }
@@ -162,6 +170,24 @@ pub(super) fn draw_legend(
                 s
             }
             Item::Smoothed => format!(r#"<path d="{line}" fill="none" {}/>"#, style.curve_paint()),
+            Item::Cost => {
+                // One step per band across the swatch, each as dark as that band on the map.
+                let step = SWATCH_PX / LEVELS as f64;
+                (1..=LEVELS)
+                    .map(|level| {
+                        format!(
+                            r#"<rect x="{}" y="{}" width="{}" height="{}" {}/>"#,
+                            x(left + (level - 1) as f64 * step),
+                            y(cy - 6.0),
+                            num(step * px),
+                            num(12.0 * px),
+                            level_paint(level)
+                        )
+                    })
+                    .collect()
+            }
+            Item::Inscribed => square(inscribed_paint()),
+            Item::Unknown => square(unknown_paint()),
         };
         let _ = writeln!(
             out,

@@ -128,6 +128,70 @@ fn write_runs(out: &mut String, w: u32, h: u32, block: u32, mut set: impl FnMut(
     }
 }
 
+/// Rectangles covering the `block × block` blocks for which `set(bx, by)` holds: runs merged
+/// along each block row, then runs of the same extent on consecutive rows merged into one
+/// rectangle, one subpath each (`m dx dy h width v height h −width z`, in cell units).
+///
+/// The second merge is what keeps shading that follows walls small: the bands along a wall
+/// are the same on every row the wall spans. Rectangles are written as they close, so the
+/// order is by bottom edge, then left edge. Time O(blocks).
+pub(super) fn write_rects(
+    out: &mut String,
+    w: u32,
+    h: u32,
+    block: u32,
+    mut set: impl FnMut(u32, u32) -> bool,
+) {
+    let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
+    // Rectangles still growing downwards: (first block column, end column, first block row),
+    // left to right; and the runs of the current row.
+    let mut open: Vec<(u32, u32, u32)> = Vec::new();
+    let mut row: Vec<(u32, u32)> = Vec::new();
+    // Each subpath but the first moves relative to the previous one's corner, where its `z`
+    // left the pen: shorter numbers, as neighbouring rectangles close one after the other.
+    let mut pen: Option<(i64, i64)> = None;
+    let mut close = |out: &mut String, (x0, x1, y0): (u32, u32, u32), y1: u32| {
+        let (x0, x1) = (x0 * block, (x1 * block).min(w));
+        let (y0, y1) = (y0 * block, (y1 * block).min(h));
+        let _ = match pen.replace((x0 as i64, y0 as i64)) {
+            None => write!(out, "M{x0} {y0}"),
+            Some((px, py)) => write!(out, "m{} {}", x0 as i64 - px, y0 as i64 - py),
+        };
+        let _ = write!(out, "h{}v{}h-{}z", x1 - x0, y1 - y0, x1 - x0);
+    };
+    for by in 0..=bh {
+        row.clear();
+        let mut bx = 0;
+        while by < bh && bx < bw {
+            if !set(bx, by) {
+                bx += 1;
+                continue;
+            }
+            let run_start = bx;
+            while bx < bw && set(bx, by) {
+                bx += 1;
+            }
+            row.push((run_start, bx));
+        }
+        // Both lists are sorted and free of overlaps: walk them together, extending the open
+        // rectangles a run of this row matches exactly and closing the others.
+        let mut next = Vec::with_capacity(row.len());
+        let mut runs = row.iter().peekable();
+        for &rect in &open {
+            while let Some(&(x0, x1)) = runs.next_if(|&&(x0, _)| x0 < rect.0) {
+                next.push((x0, x1, by));
+            }
+            if runs.next_if(|&&run| run == (rect.0, rect.1)).is_some() {
+                next.push(rect);
+            } else {
+                close(out, rect, by);
+            }
+        }
+        next.extend(runs.map(|&(x0, x1)| (x0, x1, by)));
+        open = next;
+    }
+}
+
 /// Blocked cells (or mostly blocked `block × block` blocks) as merged runs in one path.
 pub(super) fn draw_blocked(out: &mut String, grid: &Grid, block: u32) {
     let (w, h) = (grid.width(), grid.height());
@@ -211,5 +275,32 @@ pub(super) fn draw_markers(out: &mut String, style: &Style) {
             let _ = write!(out, "{sep}{},{}", c.x, c.y);
         }
         out.push_str("\"/>\n");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_rects;
+
+    #[test]
+    fn rects_merge_along_rows_then_down_columns() {
+        // A 5 × 5 map in 2 × 2 blocks (3 × 3 of them, the last row and column one cell wide):
+        // block rows 0 and 1 hold the same run over block columns 0..2, block row 2 another.
+        let set = |bx: u32, by: u32| if by < 2 { bx < 2 } else { bx >= 1 };
+        let mut out = String::new();
+        write_rects(&mut out, 5, 5, 2, set);
+        assert_eq!(out, "M0 0h4v4h-4zm2 4h3v1h-3z");
+        // Nothing set, nothing written; a full map is one rectangle.
+        let mut out = String::new();
+        write_rects(&mut out, 5, 5, 2, |_, _| false);
+        assert_eq!(out, "");
+        write_rects(&mut out, 7, 3, 1, |_, _| true);
+        assert_eq!(out, "M0 0h7v3h-7z");
+        // A rectangle closes when its run stops; the one beside it grows on.
+        let mut out = String::new();
+        write_rects(&mut out, 3, 3, 1, |x, y| {
+            (x, y) == (0, 0) || (x == 2 && y < 2)
+        });
+        assert_eq!(out, "M0 0h1v1h-1zm2 0h1v2h-1z");
     }
 }

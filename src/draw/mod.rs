@@ -8,8 +8,10 @@
 //! (`#92c5de`) triangles, both slightly translucent. As in the paper the raw path is red
 //! (`#d7191c`) and the smoothed curve green — a dark green (`#006d2c`) distinct from the
 //! markers, drawn as a wider translucent band *under* the raw path, so both stay readable
-//! where they coincide and where the curve cuts a corner. The legend names exactly the items
-//! the picture shows.
+//! where they coincide and where the curve cuts a corner. A cost layer, when given, is shaded
+//! under all of these: graded costs in five nested bands of translucent orange (`#e6550d`,
+//! darker = costlier), inscribed cells light purple (`#9e9ac8`), unknown cells the grid
+//! leaves free light grey (`#bdbdbd`). The legend names exactly the items the picture shows.
 //!
 //! The picture is drawn in cell units — the `viewBox` has one unit per cell, row 0 on top as
 //! in the map text, and the title and legend band at negative `y` above the map — and scaled
@@ -24,18 +26,20 @@
 //!
 //! The drawing is split by what each part owns: `layout` (the cell-to-pixel scale and pixel
 //! sizes), `style` (colours and what is drawn how), `layers` (the map's layers, bottom to
-//! top), `band` (the title and legend above the map), `simplify` (thinning the smoothed
-//! curve) and `format` (numbers and text in the SVG).
+//! top), `costs` (the cost layer's shading), `band` (the title and legend above the map),
+//! `simplify` (thinning the smoothed curve) and `format` (numbers and text in the SVG).
 
 mod band;
+mod costs;
 mod format;
 mod layers;
 mod layout;
 mod simplify;
 mod style;
 
-use crate::grid::{Cell, Grid};
+use crate::grid::{Cell, CostLayer, Grid};
 use band::{draw_legend, draw_title, legend_layout, Item};
+use costs::CostShading;
 use format::{escape, num};
 use layers::{
     draw_blocked, draw_defs, draw_expanded_runs, draw_grid_lines, draw_lines, draw_markers,
@@ -66,11 +70,26 @@ pub struct Picture<'a> {
     pub expanded_backward: &'a [Cell],
     /// A caption above the map.
     pub title: Option<&'a str>,
+    /// The cost layer, shaded under everything but the grid lines (see [`svg`]); a layer of
+    /// another size than the grid's is not drawn.
+    pub costs: Option<&'a CostLayer>,
 }
 
 /// The picture of one plan, titled with its algorithm, cost and work — what
-/// `POST /plan?format=svg` and `gridplan plan --svg` both draw.
+/// `POST /plan?format=svg` and `gridplan plan --svg` both draw. The same as
+/// [`plan_svg_with_costs`] without a cost layer.
 pub fn plan_svg(grid: &Grid, query: &crate::search::Query, plan: &crate::search::Plan) -> String {
+    plan_svg_with_costs(grid, None, query, plan)
+}
+
+/// The picture of one plan over the cost layer it was planned on, if any: `costs` is shaded
+/// under the path (see [`svg`]), and `None` draws exactly what [`plan_svg`] draws.
+pub fn plan_svg_with_costs(
+    grid: &Grid,
+    costs: Option<&CostLayer>,
+    query: &crate::search::Query,
+    plan: &crate::search::Plan,
+) -> String {
     let title = format!(
         "{}: cost {:.2}, {} expanded{}",
         query.algorithm.name(),
@@ -91,6 +110,7 @@ pub fn plan_svg(grid: &Grid, query: &crate::search::Query, plan: &crate::search:
         expanded_forward: &plan.expanded_cells[0],
         expanded_backward: &plan.expanded_cells[1],
         title: Some(&title),
+        costs,
     })
 }
 
@@ -106,6 +126,14 @@ pub fn plan_svg(grid: &Grid, query: &crate::search::Query, plan: &crate::search:
 /// at least 6 pixels wide. Blocked cells are merged horizontal runs in one `<path>`; when a
 /// map has more cells than the picture has pixels, each k × k block of cells becomes one
 /// drawn cell (blocked if most of it is).
+///
+/// A cost layer is shaded above the grid lines and under everything else, in the same blocks
+/// (each taking its costliest cell, so thin inflation rings stay visible): nested bands of
+/// the graded costs 1..=252, inscribed cells (253) on top, unknown cells (255) the grid leaves
+/// free, and lethal cells (254) the grid leaves free painted as obstacles. All of it is
+/// rectangles merged along rows and down columns, about 340 kB on Nav2's 2000 × 2000
+/// benchmark map inflated to 0.55 m; a picture without a layer (or with one that shows
+/// nothing) is exactly the picture drawn before cost layers existed.
 ///
 /// Expanded cells get one dot or triangle each (an SVG marker on the vertices of one
 /// invisible polyline per side, a few bytes per cell) when cells are at least 5 pixels wide
@@ -126,6 +154,10 @@ pub fn svg(picture: &Picture) -> String {
         .map(|c| simplify(c, SIMPLIFY_TOLERANCE))
         .filter(|c| !c.is_empty());
 
+    let shading = picture
+        .costs
+        .and_then(|costs| CostShading::new(grid, costs, scale.block));
+
     let mut items = vec![Item::Start, Item::Goal];
     if !style.forward.is_empty() {
         items.push(Item::Forward);
@@ -138,6 +170,17 @@ pub fn svg(picture: &Picture) -> String {
     }
     if curve.is_some() {
         items.push(Item::Smoothed);
+    }
+    if let Some(shading) = &shading {
+        for (shown, item) in [
+            (shading.shows_graded(), Item::Cost),
+            (shading.shows_inscribed(), Item::Inscribed),
+            (shading.shows_unknown(), Item::Unknown),
+        ] {
+            if shown {
+                items.push(item);
+            }
+        }
     }
     let (placed, rows) = legend_layout(&items, scale.width_px);
     let title_px = if picture.title.is_some() {
@@ -178,6 +221,9 @@ pub fn svg(picture: &Picture) -> String {
     draw_defs(&mut out, picture.path, curve.as_deref(), &style);
     if style.grid_lines {
         draw_grid_lines(&mut out, w, h, px);
+    }
+    if let Some(shading) = &shading {
+        shading.draw(&mut out, w, h);
     }
     if !style.markers {
         draw_expanded_runs(&mut out, grid, &style, scale.block);
