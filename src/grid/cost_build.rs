@@ -220,6 +220,15 @@ fn keep_out(
     Some(())
 }
 
+impl CostLayer {
+    /// Whether `mask` can be the keep-out mask of `map` ([`CostLayerError::MaskMismatch`]
+    /// when not): what [`build`](Self::build) checks first, for a caller that wants to refuse a
+    /// request before it spends time on anything else.
+    pub fn check_mask(map: MapParts<'_>, mask: MapParts<'_>) -> Result<(), CostLayerError> {
+        check_mask(&map, &mask)
+    }
+}
+
 /// Checks that the mask lies on the map cell for cell: the same size and the same frame.
 fn check_mask(map: &MapParts<'_>, mask: &MapParts<'_>) -> Result<(), CostLayerError> {
     let size = |p: &MapParts<'_>| (p.grid.width(), p.grid.height());

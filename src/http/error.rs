@@ -92,6 +92,9 @@ pub enum ApiError {
     /// 422 `no_frame`: metres (`"frame": "world"`, `robot_radius`) on a map without a frame.
     #[error("{0}")]
     NoFrame(String),
+    /// 422 `mask_mismatch`: a keep-out mask whose size or frame is not the map's.
+    #[error("{0}")]
+    MaskMismatch(String),
     /// 422 `start_out_of_bounds`, `via_out_of_bounds` or `goal_out_of_bounds`: a point in
     /// metres off the map.
     #[error("{message}")]
@@ -222,6 +225,7 @@ impl ApiError {
                 at_via: true,
                 ..
             } => (S::UNPROCESSABLE_ENTITY, "via_blocked"),
+            ApiError::MaskMismatch(_) => (S::UNPROCESSABLE_ENTITY, "mask_mismatch"),
             ApiError::Route { error, .. } => plan_status_and_code(error),
             ApiError::Plan(e) => plan_status_and_code(e),
             ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),

@@ -6,6 +6,7 @@
 pub mod auth;
 mod body;
 pub mod connection_metrics;
+pub mod cost_request;
 pub mod error;
 mod health;
 pub mod limits;

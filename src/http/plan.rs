@@ -1,6 +1,7 @@
 //! `POST /plan`: find a path.
 
 use super::body::{parse_json, read_body};
+use super::cost_request::CostRequest;
 use super::error::{ApiError, ErrorBody};
 use super::lookup::stored_map;
 pub use super::plan_request::CreatePlanRequest;
@@ -8,12 +9,12 @@ use super::plan_request::{query_settings, RouteRequest};
 pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
 use super::world::{Geometry, ToWorld};
 use super::AppState;
-use crate::draw::plan_svg;
+use crate::draw::plan_svg_with_costs;
 use crate::exec::{run_blocking, MapSource};
-use crate::grid::{shorten, Grid};
-use crate::maps::{Resolved, StoredMap, Variant};
+use crate::grid::{shorten, CostLayer};
+use crate::maps::{Mask, Resolved, StoredMap, Variant};
 use crate::route::{OnUnreachable, Route};
-use crate::search::{Plan, PlanError, PreparedMap, Query, SearchStats};
+use crate::search::{Algorithm, Plan, PlanError, PreparedMap, Query, SearchStats};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
@@ -76,9 +77,13 @@ pub async fn create_plan(
     let picture = wants_svg(raw_query.as_deref(), &headers)?;
     let body = read_body(body, state.config.max_body_bytes)?;
     let mut request: CreatePlanRequest = parse_json(&body)?;
-    let mut query = query_settings(&request)?;
+    let costs = CostRequest::try_from(&request)?;
+    let mut query = query_settings(&request, &costs)?;
     query.record_expanded = picture;
     let points = RouteRequest::try_from(&request)?;
+    if costs.is_costed() {
+        on_cost_layer(&mut query, &request)?;
+    }
     let timeout = timeout(
         &request,
         Duration::from_millis(state.config.plan_timeout_ms),
@@ -86,9 +91,20 @@ pub async fn create_plan(
     let inflate = inflate(&request)?;
     let located = locate_map(&state, &mut request).await?;
     let geometry = located.geometry();
+    let mask = match costs.keepout_mask() {
+        Some(id) => Some(keepout_mask(&state, id, &located).await?),
+        None => None,
+    };
+    // Checked either way, so that a robot radius on a map without a frame is always 422.
+    let grown = points.inflation(inflate, &geometry, MAX_INFLATE)?;
     let variant = Variant {
-        inflate: points.inflation(inflate, &geometry, MAX_INFLATE)?,
+        inflate: if costs.takes_robot_radius() {
+            inflate
+        } else {
+            grown
+        },
         allow_unknown: points.allow_unknown,
+        costs: costs.variant(&geometry, points.robot_radius, mask)?,
     };
     let route = points.route(query, &geometry)?;
     let source = located.source(&state, variant)?;
@@ -104,6 +120,35 @@ pub async fn create_plan(
     } else {
         answer.route(source, route, &points).await
     }
+}
+
+/// Adapts the query to a cost layer: `jps` needs uniform costs (400 naming `astar`), so the
+/// `balanced` preset, which runs `jps`, runs `astar` there with the same smoothing.
+fn on_cost_layer(query: &mut Query, request: &CreatePlanRequest) -> Result<(), ApiError> {
+    if query.algorithm != Algorithm::Jps {
+        return Ok(());
+    }
+    if request.algorithm.as_deref() == Some("jps") {
+        return Err(ApiError::InvalidRequest(
+            "jps needs uniform costs; on a cost layer (inflation, use_map_costs, keepout_mask) \
+             use algorithm \"astar\""
+                .into(),
+        ));
+    }
+    query.algorithm = Algorithm::AStar;
+    Ok(())
+}
+
+/// The keep-out mask named `id` (404 `map_not_found` when there is none), checked against the
+/// map (422 `mask_mismatch`).
+async fn keepout_mask(state: &AppState, id: &str, map: &Located) -> Result<Mask, ApiError> {
+    let mask = stored_map(state, id.to_string()).await?;
+    CostLayer::check_mask(map.prepared().parts(), mask.prepared.parts())
+        .map_err(|e| ApiError::MaskMismatch(e.to_string()))?;
+    Ok(Mask {
+        id: mask.id.clone(),
+        map: mask.prepared.clone(),
+    })
 }
 
 /// The `inflate` radius, at most [`MAX_INFLATE`].
@@ -193,7 +238,7 @@ async fn draw(
 ) -> Result<Response, ApiError> {
     // A plan came back, so the worker had the map.
     let map = map.ok_or_else(|| ApiError::Internal("a plan without its map".into()))?;
-    run_blocking(move || picture_response(map.grid(), &query, &plan))
+    run_blocking(move || picture_response(&map, &query, &plan))
         .await
         .map_err(ApiError::from)
 }
@@ -241,8 +286,9 @@ fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiEr
     Ok(accept.contains("image/svg+xml"))
 }
 
-fn picture_response(grid: &Grid, query: &Query, plan: &Plan) -> Response {
-    let image = plan_svg(grid, query, plan);
+/// The picture, with the cost layer shaded under the path when the plan ran on one.
+fn picture_response(map: &PreparedMap, query: &Query, plan: &Plan) -> Response {
+    let image = plan_svg_with_costs(map.grid(), map.costs().map(|c| &**c), query, plan);
     ([(header::CONTENT_TYPE, "image/svg+xml")], image).into_response()
 }
 
@@ -277,11 +323,15 @@ async fn locate_map(
 }
 
 impl Located {
-    fn geometry(&self) -> Geometry {
-        let map = match self {
+    fn prepared(&self) -> &PreparedMap {
+        match self {
             Located::Stored(map) => &map.prepared,
             Located::Inline(map) => map,
-        };
+        }
+    }
+
+    fn geometry(&self) -> Geometry {
+        let map = self.prepared();
         Geometry {
             width: map.grid().width(),
             height: map.grid().height(),

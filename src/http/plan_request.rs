@@ -6,13 +6,16 @@
 //! combining options, are the core's ([`QueryOptions`]), shared with the command line.
 //! Points and lengths in metres become cells through the map's frame ([`super::world`]).
 
+use super::cost_request::{CostRequest, InflationJson};
 use super::error::ApiError;
 use super::types::MapJson;
 use super::world::{Endpoint, Geometry, ParsedPoint, RequestFrame, RequestPoint};
 use crate::grid::{shorten, Cell};
 use crate::route::{OnUnreachable, Route, RouteError};
 use crate::search::PlanError;
-use crate::search::{Named, Query, QueryOptions, TurnPenalty, UnknownName, Weight};
+use crate::search::{
+    Algorithm, Named, Query, QueryOptions, ThetaParams, TurnPenalty, UnknownName, Weight,
+};
 use serde::Deserialize;
 use std::str::FromStr;
 use utoipa::ToSchema;
@@ -155,6 +158,33 @@ pub struct CreatePlanRequest {
     /// "regularised and expanded" map (Section 2). Cached per map and radius.
     #[schema(example = 0)]
     pub inflate: Option<u32>,
+    /// Plan on a cost layer with Nav2's inflation: costs rise toward obstacles
+    /// (⌊252·exp(−k·(d − inscribed_radius))⌋ at distance d, 253 within the inscribed radius,
+    /// 254 on an obstacle) and `astar`, `dijkstra`, `improved_astar` and `theta_star` pay to
+    /// cross them. Cached per map and parameters.
+    pub inflation: Option<InflationJson>,
+    /// Use the map's own grey levels as costs (Nav2's `trinary_costmap: false`): an occupancy
+    /// value v of 1..99 costs ⌊v/100·254⌋. Default `false`: they are free.
+    pub use_map_costs: Option<bool>,
+    /// Id of an uploaded keep-out mask (Nav2's keep-out filter mask: its occupied cells are
+    /// lethal, not inflated). Same size and frame as the map, else 422 `mask_mismatch`; an
+    /// unknown id is 404 `map_not_found`.
+    pub keepout_mask: Option<String>,
+    /// On a cost layer, cells of this cost or more are blocked (default 253, the inscribed
+    /// cost: a circular robot's centre may not enter it; 254 lets it); unknown cells (255)
+    /// follow `allow_unknown`. 1..=254.
+    #[schema(example = 253)]
+    pub lethal_cost: Option<i64>,
+    /// On a cost layer, a move costs its length × (1 + cost_travel_multiplier · cost / 252)
+    /// (Smac 2D's model; default 2.0, 0 plans geometrically). 0..=1000.
+    #[schema(example = 2.0)]
+    pub cost_travel_multiplier: Option<f64>,
+    /// `theta_star`: the weight of a segment's Euclidean length in its cost (Nav2's
+    /// `w_euc_cost`, default 1.0), 0..=1000.
+    pub w_euc_cost: Option<f64>,
+    /// `theta_star`: the weight of the costs a segment crosses (Nav2's `w_traversal_cost`,
+    /// default 2.0), 0..=1000.
+    pub w_traversal_cost: Option<f64>,
     /// Deadline for the search in milliseconds, capped by the server's `--plan-timeout-ms`
     /// (also the default).
     #[schema(example = 1000)]
@@ -194,6 +224,20 @@ impl TryFrom<&CreatePlanRequest> for QueryOptions {
             open_list: parse(&r.open_list)?,
             smoothing: parse(&r.smoothing)?,
         })
+    }
+}
+
+impl TryFrom<&CreatePlanRequest> for CostRequest {
+    type Error = ApiError;
+
+    fn try_from(r: &CreatePlanRequest) -> Result<Self, ApiError> {
+        CostRequest::read(
+            r.inflation,
+            r.use_map_costs,
+            r.keepout_mask.clone(),
+            r.lethal_cost,
+            r.cost_travel_multiplier,
+        )
     }
 }
 
@@ -391,10 +435,30 @@ impl RouteRequest {
 }
 
 /// The query's settings with placeholder endpoints: the points become cells once the map is
-/// known.
-pub fn query_settings(r: &CreatePlanRequest) -> Result<Query, ApiError> {
+/// known. Checks everything the core checks (400 `invalid_request`), costmap settings
+/// included, before any map is looked at.
+pub fn query_settings(r: &CreatePlanRequest, costs: &CostRequest) -> Result<Query, ApiError> {
     let options = QueryOptions::try_from(r)?;
-    Ok(options.query(Cell::new(0, 0), Cell::new(0, 0))?)
+    let mut query = options.query(Cell::new(0, 0), Cell::new(0, 0))?;
+    if let Some(m) = costs.cost_travel_multiplier {
+        query.cost_travel_multiplier = m;
+    }
+    if r.w_euc_cost.is_some() || r.w_traversal_cost.is_some() {
+        if query.algorithm != Algorithm::ThetaStar {
+            return Err(ApiError::InvalidRequest(
+                "w_euc_cost and w_traversal_cost apply to algorithm \"theta_star\" only".into(),
+            ));
+        }
+        let defaults = ThetaParams::default();
+        query.theta = ThetaParams::with_weights(
+            r.w_euc_cost.unwrap_or(defaults.w_euc_cost),
+            r.w_traversal_cost.unwrap_or(defaults.w_traversal_cost),
+        );
+    }
+    query
+        .validate()
+        .map_err(|e| ApiError::InvalidRequest(e.to_string()))?;
+    Ok(query)
 }
 
 /// An optional name, parsed by the core.

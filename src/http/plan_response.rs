@@ -17,8 +17,14 @@ use utoipa::ToSchema;
 #[schema(example = json!({"path_cost": 52.38, "path_nodes": 45, "inflection_nodes": 7,
     "expanded_nodes": 812, "generated_nodes": 2301, "search_time_us": 93.1, "total_time_us": 120.4}))]
 pub struct PlanStats {
-    /// Path length in cells: 1 per straight step, √2 per diagonal.
+    /// The objective the planner minimised: the path length in cells (1 per straight step,
+    /// √2 per diagonal, √5 per knight move), or on a cost layer the length weighted by the
+    /// costs crossed (see `cost_travel_multiplier`; `theta_star`: Nav2's Theta* cost).
     pub path_cost: f64,
+    /// Geometric length in cells, on a cost layer or for `theta_star` (where it differs from
+    /// `path_cost`): the any-angle polyline for `theta_star`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
     /// Number of cells on the path, start and goal included.
     pub path_nodes: usize,
     /// Number of direction changes along the path (the paper's "inflection nodes").
@@ -47,9 +53,22 @@ pub struct PlanStats {
     /// Nodes expanded by the backward search, for bidirectional search.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub expanded_backward: Option<u64>,
-    /// Path length in metres (`path_cost` × resolution), in the world frame.
+    /// Geometric path length in metres (cells × resolution), in the world frame.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub length_m: Option<f64>,
+    /// On a cost layer: the highest cost of a cell on the path (Nav2's 0..255 scale).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_cost: Option<u8>,
+    /// On a cost layer: the mean cost of the path's cells, start and goal included.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_cost: Option<f64>,
+    /// On a cost layer: the smallest distance from a path cell's centre to an obstacle cell's
+    /// centre, in cells (absent when the map has no obstacle).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_clearance: Option<f64>,
+    /// `min_clearance` in metres, in the world frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_clearance_m: Option<f64>,
     /// Length of the smoothed curve in metres, in the world frame with `smoothing: "bezier"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub smoothed_length_m: Option<f64>,
@@ -59,8 +78,11 @@ impl PlanStats {
     fn new(plan: &Plan, world: Option<ToWorld<'_>>) -> Self {
         let smoothed_length = plan.smoothed.as_deref().map(crate::path::polyline_length);
         let metres = |cells: f64| world.map(|w| w.frame.metres(cells));
+        let costs = plan.path_costs.as_ref();
+        let min_clearance = costs.and_then(|c| c.min_clearance);
         Self {
-            path_cost: plan.cost,
+            path_cost: plan.weighted_cost.unwrap_or(plan.cost),
+            length: costs.map(|_| plan.cost),
             path_nodes: plan.path.len(),
             inflection_nodes: plan.inflection_nodes,
             expanded_nodes: plan.stats.counts.expanded,
@@ -74,6 +96,10 @@ impl PlanStats {
             expanded_backward: plan.expanded_per_direction.map(|e| e[1]),
             length_m: metres(plan.cost),
             smoothed_length_m: smoothed_length.and_then(metres),
+            max_cost: costs.map(|c| c.max_cost),
+            mean_cost: costs.map(|c| c.mean_cost),
+            min_clearance,
+            min_clearance_m: min_clearance.and_then(metres),
         }
     }
 }

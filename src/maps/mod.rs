@@ -24,7 +24,7 @@ pub use durable::{
 };
 pub use format::MapFormat;
 pub use preload::{load_dir, PreloadError};
-pub use variant::{PendingVariant, Resolved, Variant};
+pub use variant::{CostVariant, Mask, PendingVariant, Resolved, Variant};
 
 use crate::grid::MapData;
 use crate::search::PreparedMap;
@@ -131,10 +131,10 @@ impl Inner {
         })
     }
 
-    fn touch_variant(&mut self, id: &str, variant: Variant) -> Option<Arc<PreparedMap>> {
+    fn touch_variant(&mut self, id: &str, variant: &Variant) -> Option<Arc<PreparedMap>> {
         let clock = self.tick();
         // The key is owned; building it costs one short allocation on a cache hit.
-        let slot = self.variants.get_mut(&(id.to_string(), variant))?;
+        let slot = self.variants.get_mut(&(id.to_string(), variant.clone()))?;
         slot.last_used = clock;
         Some(slot.map.clone())
     }
@@ -172,7 +172,7 @@ impl Inner {
             .variants
             .iter()
             .min_by_key(|(_, s)| s.last_used)
-            .map(|((id, v), s)| (s.last_used, Victim::Variant(id.clone(), *v)));
+            .map(|((id, v), s)| (s.last_used, Victim::Variant(id.clone(), v.clone())));
         match (map, variant) {
             (Some(a), Some(b)) => Some(if a.0 <= b.0 { a.1 } else { b.1 }),
             (a, b) => a.or(b).map(|(_, victim)| victim),
@@ -202,7 +202,7 @@ impl Inner {
                     tracing::info!(map_id = %id, "evicted map from cache");
                 }
                 Some(Victim::Variant(id, variant)) => {
-                    if let Some(slot) = self.variants.remove(&(id.clone(), variant)) {
+                    if let Some(slot) = self.variants.remove(&(id.clone(), variant.clone())) {
                         self.bytes -= slot.map.memory_bytes();
                     }
                     tracing::info!(map_id = %id, inflate = variant.inflate, "evicted map variant from cache");
@@ -265,7 +265,7 @@ impl MapStore {
         if variant.is_base() {
             return Some(Resolved::Ready(map.prepared.clone()));
         }
-        if let Some(derived) = inner.touch_variant(id, variant) {
+        if let Some(derived) = inner.touch_variant(id, &variant) {
             return Some(Resolved::Ready(derived));
         }
         Some(Resolved::Pending(PendingVariant {

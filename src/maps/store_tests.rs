@@ -54,12 +54,12 @@ fn resolve_builds_a_variant_once_then_serves_it_from_the_cache() {
         inflate: 1,
         ..Variant::BASE
     };
-    let Some(Resolved::Pending(pending)) = store.resolve(&map.id, inflated) else {
+    let Some(Resolved::Pending(pending)) = store.resolve(&map.id, inflated.clone()) else {
         panic!("an uncached variant must be built");
     };
     let built = pending.build();
     assert_eq!(*built.grid(), inflate(map.prepared.grid(), 1));
-    let cached = ready(store.resolve(&map.id, inflated)).expect("cached after the build");
+    let cached = ready(store.resolve(&map.id, inflated.clone())).expect("cached after the build");
     assert!(Arc::ptr_eq(&cached, &built));
     assert!(store.resolve("nope", inflated).is_none());
     // Deleting the map drops its variants and their bytes.

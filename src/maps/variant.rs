@@ -3,19 +3,81 @@
 //! A variant is derived data: it can always be rebuilt from its map, so the store may drop it
 //! whenever room is needed, even when its map is pinned.
 
-use crate::grid::{inflate_until, Grid};
+use crate::grid::{inflate_until, CostLayer, CostSpec, Grid, Inflation};
 use crate::search::PreparedMap;
 use std::borrow::Cow;
+use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 /// How a plan wants a map: as stored, or derived from it. The key of the store's cache of
 /// derived maps, so every field must be part of what the derivation computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
 pub struct Variant {
     /// Robot radius in cells by which obstacles are grown (0 = as stored).
     pub inflate: u32,
     /// Whether unknown cells are traversable (Nav2's `allow_unknown`); as stored they are not.
     pub allow_unknown: bool,
+    /// The cost layer to plan on, if any.
+    pub costs: Option<CostVariant>,
+}
+
+/// A cost layer a plan asks for ([`CostLayer::build`]'s settings) and which of its cells the
+/// planner may enter.
+#[derive(Debug, Clone)]
+pub struct CostVariant {
+    /// Nav2's inflation, if any.
+    pub inflation: Option<Inflation>,
+    /// Whether the map's graded values become costs (Nav2's `trinary_costmap: false`).
+    pub use_map_costs: bool,
+    /// The keep-out mask, if any.
+    pub keepout: Option<Mask>,
+    /// Cells of this cost or more are blocked (unknown ones follow `allow_unknown`).
+    pub lethal_cost: u8,
+}
+
+impl PartialEq for CostVariant {
+    fn eq(&self, other: &Self) -> bool {
+        self.key() == other.key()
+    }
+}
+impl Eq for CostVariant {}
+impl Hash for CostVariant {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.key().hash(state);
+    }
+}
+
+impl CostVariant {
+    /// What identifies the layer: the numbers bit for bit (two spellings of one number are one
+    /// float), and the mask by its id, which names its content.
+    fn key(&self) -> (Option<[u64; 3]>, bool, Option<&str>, u8) {
+        (
+            self.inflation.map(|i| {
+                [
+                    i.inflation_radius.to_bits(),
+                    i.cost_scaling_factor.to_bits(),
+                    i.inscribed_radius.to_bits(),
+                ]
+            }),
+            self.use_map_costs,
+            self.keepout.as_ref().map(|m| m.id.as_str()),
+            self.lethal_cost,
+        )
+    }
+
+    /// Whether the planner may enter a cell of cost `c`.
+    fn traversable(&self, c: u8, allow_unknown: bool) -> bool {
+        c < self.lethal_cost || (c == CostLayer::UNKNOWN && allow_unknown)
+    }
+}
+
+/// A keep-out mask: a stored map whose occupied cells are lethal.
+#[derive(Debug, Clone)]
+pub struct Mask {
+    /// Its id.
+    pub id: String,
+    /// The mask.
+    pub map: Arc<PreparedMap>,
 }
 
 impl Variant {
@@ -23,11 +85,12 @@ impl Variant {
     pub const BASE: Variant = Variant {
         inflate: 0,
         allow_unknown: false,
+        costs: None,
     };
 
     /// Whether this is the map as stored, with nothing to derive.
-    pub fn is_base(self) -> bool {
-        self == Self::BASE
+    pub fn is_base(&self) -> bool {
+        *self == Self::BASE
     }
 
     /// The variant that computes the same map on `base` with nothing asked in vain: on a map
@@ -47,10 +110,13 @@ impl Variant {
     /// stay blocked and are inflated like obstacles: the robot's body, not just its centre,
     /// keeps out of unmapped space.
     ///
+    /// With a cost layer, the grid's free cells are those the planner may enter: below
+    /// `lethal_cost`, or unknown when allowed. The layer rides along for the weights.
+    ///
     /// A variant has no jump table: it serves a few requests with one robot radius, where
     /// building the table (about as long as a long `jps` search on online scans) rarely pays.
     /// It shares the base map's frame and layers.
-    pub fn build(self, base: &PreparedMap) -> PreparedMap {
+    pub fn build(&self, base: &PreparedMap) -> PreparedMap {
         match self.build_until(base, || false) {
             Some(map) => map,
             None => unreachable!("a build that is never told to stop finishes"),
@@ -60,19 +126,20 @@ impl Variant {
     /// [`build`](Self::build) that gives up (`None`) once `should_stop` returns true, asked
     /// every few rows: a large inflation is held to the request's deadline.
     pub fn build_until(
-        self,
+        &self,
         base: &PreparedMap,
-        should_stop: impl FnMut() -> bool,
+        mut should_stop: impl FnMut() -> bool,
     ) -> Option<PreparedMap> {
-        let start = match base.unknown() {
-            Some(unknown) if self.allow_unknown => {
-                let mut opened = base.grid().clone();
-                for cell in unknown.iter() {
-                    opened.set_free(cell.x, cell.y, true);
-                }
-                Cow::Owned(opened)
+        let (start, costs) = match &self.costs {
+            Some(costs) => {
+                let layer = cost_layer(base, costs, &mut should_stop)?;
+                let grid = Grid::from_fn(layer.width(), layer.height(), |x, y| {
+                    let c = layer.costs()[y as usize * layer.width() as usize + x as usize];
+                    costs.traversable(c, self.allow_unknown)
+                });
+                (Cow::Owned(grid), Some(Arc::new(layer)))
             }
-            _ => Cow::Borrowed(base.grid()),
+            None => (self.opened(base), None),
         };
         let grid: Grid = match start {
             Cow::Owned(opened) if self.inflate == 0 => opened,
@@ -81,9 +148,41 @@ impl Variant {
         Some(
             PreparedMap::plain(grid)
                 .with_frame(base.frame().copied())
-                .with_layers(base.unknown().cloned(), base.graded().cloned()),
+                .with_layers(base.unknown().cloned(), base.graded().cloned())
+                .with_costs(costs),
         )
     }
+
+    /// The base grid with its unknown cells free when they are allowed.
+    fn opened<'a>(&self, base: &'a PreparedMap) -> Cow<'a, Grid> {
+        match base.unknown() {
+            Some(unknown) if self.allow_unknown => {
+                let mut opened = base.grid().clone();
+                for cell in unknown.iter() {
+                    opened.set_free(cell.x, cell.y, true);
+                }
+                Cow::Owned(opened)
+            }
+            _ => Cow::Borrowed(base.grid()),
+        }
+    }
+}
+
+/// The cost layer of `base` as `costs` asks; `None` when stopped. The mask was checked
+/// against the map when the request was read, so a mismatch here is a stop too.
+fn cost_layer(
+    base: &PreparedMap,
+    costs: &CostVariant,
+    should_stop: impl FnMut() -> bool,
+) -> Option<CostLayer> {
+    let spec = CostSpec {
+        inflation: costs.inflation,
+        use_map_costs: costs.use_map_costs,
+        keepout: costs.keepout.as_ref().map(|m| m.map.parts()),
+    };
+    CostLayer::build(base.parts(), &spec, should_stop)
+        .ok()
+        .flatten()
 }
 
 /// What [`MapStore::resolve`](super::MapStore::resolve) found.
@@ -116,7 +215,7 @@ impl PendingVariant {
     pub fn build_until(self, should_stop: impl FnMut() -> bool) -> Option<Arc<PreparedMap>> {
         let built = Arc::new(self.variant.build_until(&self.map.prepared, should_stop)?);
         self.store
-            .insert_variant(&self.map.id, self.variant, built.clone());
+            .insert_variant(&self.map.id, self.variant.clone(), built.clone());
         Some(built)
     }
 }
@@ -157,6 +256,7 @@ mod tests {
         let inflated = Variant {
             inflate: 1,
             allow_unknown: true,
+            costs: None,
         }
         .build(&base);
         // Only the occupied cell (5, 1) grows: its neighbours (4, 1), (5, 0), (5, 2).
@@ -183,20 +283,20 @@ mod tests {
             allow_unknown: true,
             ..Variant::BASE
         };
-        let Some(Resolved::Ready(resolved)) = store.resolve(&map.id, allow) else {
+        let Some(Resolved::Ready(resolved)) = store.resolve(&map.id, allow.clone()) else {
             panic!("nothing to build");
         };
         assert!(Arc::ptr_eq(&resolved, &map.prepared));
         assert!(resolved.jump_table().is_some());
         // With unknown cells there is something to build, once.
         let (map, _) = store.insert(with_unknown(), None, None, false).unwrap();
-        let Some(Resolved::Pending(pending)) = store.resolve(&map.id, allow) else {
+        let Some(Resolved::Pending(pending)) = store.resolve(&map.id, allow.clone()) else {
             panic!("an uncached variant must be built");
         };
         let built = pending.build();
         assert_eq!(built.grid().free_cells(), 17);
         assert!(matches!(
-            store.resolve(&map.id, allow),
+            store.resolve(&map.id, allow.clone()),
             Some(Resolved::Ready(_))
         ));
     }

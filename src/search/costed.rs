@@ -59,6 +59,10 @@ pub struct PathCosts {
     pub max_cost: u8,
     /// The mean cell cost over the path's cells.
     pub mean_cost: f64,
+    /// The smallest distance, in cells, from a path cell's centre to an obstacle cell's
+    /// centre ([`CostLayer::clearance`]); `None` when the layer has no distance field or the
+    /// map no obstacle.
+    pub min_clearance: Option<f64>,
 }
 
 /// The factor by which entering a cell of cost `cost` lengthens a move: `1 + m · cost / 252`.
@@ -72,8 +76,12 @@ pub(crate) fn factor(multiplier: f64, cost: u8) -> f64 {
 pub(crate) fn path_costs(path: &[Cell], layer: &CostLayer, multiplier: f64) -> (f64, PathCosts) {
     let mut weighted = 0.0;
     let (mut max_cost, mut sum) = (0u8, 0u64);
+    let mut min_clearance = f64::INFINITY;
     for (i, &cell) in path.iter().enumerate() {
         let cost = layer.cost(cell);
+        if let Some(clearance) = layer.clearance(cell) {
+            min_clearance = min_clearance.min(clearance);
+        }
         max_cost = max_cost.max(cost);
         sum += u64::from(cost);
         if i > 0 {
@@ -93,6 +101,7 @@ pub(crate) fn path_costs(path: &[Cell], layer: &CostLayer, multiplier: f64) -> (
         PathCosts {
             max_cost,
             mean_cost,
+            min_clearance: min_clearance.is_finite().then_some(min_clearance),
         },
     )
 }

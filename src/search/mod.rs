@@ -9,6 +9,7 @@
 //! once per query, never per node.
 
 mod adaptive;
+mod any_angle;
 mod astar;
 mod cost;
 mod costed;
@@ -51,6 +52,7 @@ pub use query_options::{OptionsError, QueryOptions};
 pub use reached::Reached;
 pub use scratch::{Scratch, BYTES_PER_CELL, COSTED_BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
+pub use theta_star::ThetaParams;
 
 use crate::grid::{Cell, CostLayer, Grid};
 use crate::path;
@@ -220,6 +222,8 @@ fn plan_view(
             expanded_per_direction: query.bidirectional.map(|_| [0, 0]),
             ..Found::default()
         }
+    } else if query.algorithm == Algorithm::ThetaStar {
+        any_angle::run(grid, map.costs, query, scratch, stop, started)?
     } else if query.algorithm == Algorithm::Jps {
         let moves = MoveTable::new(grid, query.neighborhood);
         let mut counts = Counts::default();
@@ -247,6 +251,7 @@ fn plan_view(
         match (result.path, result.stopped) {
             (Some(path), _) => Found {
                 path,
+                any_angle: None,
                 stats,
                 meeting: result.meeting,
                 expanded_per_direction: query
@@ -353,10 +358,20 @@ fn stopped(reason: StopReason, stats: SearchStats) -> PlanError {
     }
 }
 
+/// What an any-angle search adds to its cells: its corners, the polyline's length and the
+/// objective it minimised.
+struct AnyAngle {
+    waypoints: Vec<Cell>,
+    length: f64,
+    cost: f64,
+}
+
 /// A search's raw result before metrics and post-processing.
 #[derive(Default)]
 struct Found {
     path: Vec<Cell>,
+    /// For `theta_star`.
+    any_angle: Option<AnyAngle>,
     stats: SearchStats,
     meeting: Option<Cell>,
     expanded_per_direction: Option<[u64; 2]>,
@@ -366,23 +381,41 @@ struct Found {
 
 impl Found {
     fn into_plan(self, grid: &Grid, costs: Option<&CostLayer>, query: &Query) -> Plan {
-        let (waypoints, smoothed) = match query.smoothing {
-            Smoothing::None => (None, None),
-            Smoothing::Collinear => (Some(path::remove_collinear(&self.path)), None),
-            Smoothing::Bezier => {
-                let waypoints = path::remove_collinear(&self.path);
+        // An any-angle path's corners are its waypoints whatever the smoothing; the grid
+        // planners' come from co-linear removal.
+        let corners = |path: &[Cell]| match &self.any_angle {
+            Some(any) => any.waypoints.clone(),
+            None => path::remove_collinear(path),
+        };
+        let (waypoints, smoothed) = match (query.smoothing, &self.any_angle) {
+            (Smoothing::None, None) => (None, None),
+            (Smoothing::None | Smoothing::Collinear, _) => (Some(corners(&self.path)), None),
+            (Smoothing::Bezier, _) => {
+                let waypoints = corners(&self.path);
                 let curve = path::bezier_smooth(grid, &waypoints);
                 (Some(waypoints), Some(curve))
             }
         };
-        let (weighted_cost, path_costs) = costs
+        let (mut weighted_cost, path_costs) = costs
             .map(|layer| costed::path_costs(&self.path, layer, query.cost_travel_multiplier))
             .unzip();
+        let cost = match &self.any_angle {
+            Some(any) => {
+                // Theta*'s own objective (Nav2's), not the grid planners' model.
+                weighted_cost = Some(any.cost);
+                any.length
+            }
+            None => path::path_cost(&self.path),
+        };
         Plan {
-            cost: path::path_cost(&self.path),
+            cost,
             weighted_cost,
             path_costs,
-            inflection_nodes: path::inflection_nodes(&self.path),
+            // An any-angle path turns only at its corners, not at the raster's steps.
+            inflection_nodes: match &self.any_angle {
+                Some(any) => any.waypoints.len().saturating_sub(2),
+                None => path::inflection_nodes(&self.path),
+            },
             optimal: query.is_optimal(),
             path: self.path,
             stats: self.stats,

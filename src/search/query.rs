@@ -1,6 +1,7 @@
 //! What to plan: the algorithm, the endpoints and the search settings, and which combinations
 //! of them a planner can honour.
 
+use super::ThetaParams;
 use super::{
     CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Smoothing, TurnPenalty, Weight,
 };
@@ -21,6 +22,10 @@ pub enum Algorithm {
     /// only the cells where a shortest path may turn. It takes none of the other settings
     /// except smoothing (see [`Query::validate`]).
     Jps,
+    /// Any-angle Lazy Theta* with Nav2's Theta* cost model: straight segments between cell
+    /// centres wherever they see each other; not optimal. It takes none of the grid-search
+    /// settings except smoothing (see [`Query::validate`]).
+    ThetaStar,
 }
 
 /// What to plan: endpoints and search settings.
@@ -58,6 +63,8 @@ pub struct Query {
     /// cell `c` costs its length × (1 + m · cost(c) / 252), Smac 2D's model. 0 plans
     /// geometrically; ignored on a map without a cost layer.
     pub cost_travel_multiplier: f64,
+    /// The weights of [`Algorithm::ThetaStar`]; the other planners ignore them.
+    pub theta: ThetaParams,
 }
 
 /// Smac 2D's default `cost_travel_multiplier`.
@@ -87,6 +94,24 @@ pub enum QueryError {
     /// `jps` on a map with a cost layer: its pruning assumes every move costs its length.
     #[error("jps needs uniform costs; on a cost layer use astar")]
     JpsNeedsUniformCosts,
+    /// `theta_star` with grid-search settings: it moves in straight segments, with its own
+    /// heuristic, one-directional.
+    #[error(
+        "theta_star plans any-angle segments with Nav2's heuristic; of the options it takes \
+         only smoothing, w_euc_cost and w_traversal_cost"
+    )]
+    ThetaStarSettings,
+    /// Theta* weights out of range.
+    #[error(
+        "theta_star weights must be finite, w_euc_cost in (0, 1000] and w_traversal_cost in \
+         [0, 1000]; got w_euc_cost {w_euc_cost}, w_traversal_cost {w_traversal_cost}"
+    )]
+    InvalidThetaWeights {
+        /// The length weight.
+        w_euc_cost: f64,
+        /// The cost weight.
+        w_traversal_cost: f64,
+    },
     /// A cost layer whose size is not its grid's: a bug in whoever paired them, refused rather
     /// than read out of bounds.
     #[error(
@@ -122,6 +147,7 @@ impl Query {
             smoothing: Smoothing::None,
             record_expanded: false,
             cost_travel_multiplier: DEFAULT_COST_TRAVEL_MULTIPLIER,
+            theta: ThetaParams::default(),
         }
     }
 
@@ -145,19 +171,24 @@ impl Query {
         if !(m.is_finite() && (0.0..=MAX_COST_TRAVEL_MULTIPLIER).contains(&m)) {
             return Err(QueryError::InvalidCostTravelMultiplier(m));
         }
-        if self.algorithm == Algorithm::Jps {
-            let plain = self.neighborhood == Neighborhood::Eight
-                && self.corner_rule == CornerRule::NoCut
-                && self.heuristic.is_none()
-                && self.weight == Weight::One
-                && self.turn_penalty.is_none()
-                && self.bidirectional.is_none()
-                && self.open_list == OpenListKind::Heap;
-            if !plain {
-                return Err(QueryError::JpsSettings);
+        let plain = self.neighborhood == Neighborhood::Eight
+            && self.corner_rule == CornerRule::NoCut
+            && self.heuristic.is_none()
+            && self.weight == Weight::One
+            && self.turn_penalty.is_none()
+            && self.bidirectional.is_none()
+            && self.open_list == OpenListKind::Heap;
+        match self.algorithm {
+            Algorithm::Jps if !plain => Err(QueryError::JpsSettings),
+            Algorithm::ThetaStar if !plain => Err(QueryError::ThetaStarSettings),
+            Algorithm::ThetaStar if !self.theta.is_valid() => {
+                Err(QueryError::InvalidThetaWeights {
+                    w_euc_cost: self.theta.w_euc_cost,
+                    w_traversal_cost: self.theta.w_traversal_cost,
+                })
             }
+            _ => Ok(()),
         }
-        Ok(())
     }
 
     /// The heuristic the search really uses.
@@ -165,6 +196,7 @@ impl Query {
         match self.algorithm {
             Algorithm::Dijkstra => Heuristic::Zero,
             Algorithm::Jps => Heuristic::Octile,
+            Algorithm::ThetaStar => Heuristic::Euclidean,
             Algorithm::AStar | Algorithm::ImprovedAStar => self
                 .heuristic
                 .unwrap_or(Heuristic::default_for(self.neighborhood)),
@@ -176,7 +208,8 @@ impl Query {
     /// That takes an admissible heuristic, weight 1, no turn penalty, the full neighbourhood (the
     /// 16-8 pruning can skip the best move) and, if bidirectional, the optimal stopping rule.
     pub fn is_optimal(&self) -> bool {
-        self.effective_heuristic().is_admissible(self.neighborhood)
+        self.algorithm != Algorithm::ThetaStar
+            && self.effective_heuristic().is_admissible(self.neighborhood)
             && self.weight.is_one()
             && self.turn_penalty.is_none()
             && self.neighborhood != Neighborhood::SixteenEight

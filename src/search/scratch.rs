@@ -17,6 +17,7 @@
 use super::cost::Cost;
 use super::general::GeneralScratch;
 use super::open_list::OpenList;
+use super::theta_star::ThetaScratch;
 use crate::grid::Cell;
 
 const GENERATION_SHIFT: u32 = 5;
@@ -44,6 +45,8 @@ pub struct Scratch {
     pub(crate) path: Vec<Cell>,
     /// Memory of the general planner, allocated the first time it runs.
     pub(crate) general: GeneralScratch,
+    /// Memory of `theta_star`, allocated the first time it runs.
+    pub(crate) theta: ThetaScratch,
 }
 
 impl Scratch {
@@ -91,10 +94,10 @@ impl Scratch {
             + self.path.capacity() * std::mem::size_of::<Cell>()
     }
 
-    /// Bytes held in all, the general planner's memory included: what a worker keeps between
-    /// jobs.
+    /// Bytes held in all, the general planner's and Theta*'s memory included: what a worker
+    /// keeps between jobs.
     pub fn held_bytes(&self) -> usize {
-        self.memory_bytes() + self.general.memory_bytes()
+        self.memory_bytes() + self.general.memory_bytes() + self.theta.memory_bytes()
     }
 
     /// Frees everything when more than `cap` bytes are held, so that one huge map does not

@@ -90,6 +90,7 @@ names!(Algorithm, "algorithm", {
     Dijkstra => "dijkstra",
     ImprovedAStar => "improved_astar",
     Jps => "jps",
+    ThetaStar => "theta_star",
 });
 
 names!(Preset, "preset", {
@@ -271,7 +272,7 @@ mod tests {
         let error = "AStar".parse::<Algorithm>().unwrap_err();
         assert_eq!(
             error.to_string(),
-            r#"unknown algorithm "AStar"; known: astar, dijkstra, improved_astar, jps"#
+            r#"unknown algorithm "AStar"; known: astar, dijkstra, improved_astar, jps, theta_star"#
         );
         let error = "16-4".parse::<Neighborhood>().unwrap_err();
         assert_eq!(
@@ -285,7 +286,9 @@ mod tests {
         assert_eq!(error.value.len(), 1 << 20);
         let message = error.to_string();
         assert!(message.len() < 250, "{} bytes", message.len());
-        assert!(message.ends_with("(1048576 bytes)\"; known: astar, dijkstra, improved_astar, jps"));
+        assert!(message.ends_with(
+            "(1048576 bytes)\"; known: astar, dijkstra, improved_astar, jps, theta_star"
+        ));
     }
 
     #[test]

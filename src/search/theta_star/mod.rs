@@ -28,8 +28,6 @@
 //! Not optimal: any-angle search on a grid can miss the shortest polyline, but a Theta* path is
 //! never longer than the 8-neighbour path of the same search, and in practice much shorter.
 
-#![cfg_attr(not(test), allow(dead_code))] // wired into `plan` and HTTP by the search owner
-
 mod line_of_sight;
 mod scratch;
 #[cfg(test)]
@@ -48,7 +46,7 @@ use scratch::Open;
 
 /// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ThetaParams {
+pub struct ThetaParams {
     /// Weight of a segment's length (Nav2's default 1.0).
     pub w_euc_cost: f64,
     /// Weight of the cost of the cells a segment enters (Nav2's default 2.0).

@@ -66,6 +66,7 @@ pub struct ThetaScratch {
 }
 
 impl ThetaScratch {
+    #[cfg(test)]
     /// Bytes of per-cell memory (the open list comes on top).
     pub const BYTES_PER_CELL: usize = std::mem::size_of::<Node>();
 
