@@ -56,7 +56,7 @@ impl Nav2 {
         match Self::nearest(grid, cell, cells as i64) {
             None => 0,
             Some(d) if d > cells => 0,
-            Some(d) if d == 0.0 => 254,
+            Some(0.0) => 254,
             Some(d) if d * RESOLUTION <= self.inscribed => 253,
             Some(d) => (252.0 * (-self.k * (d * RESOLUTION - self.inscribed)).exp()) as u8,
         }
