@@ -423,3 +423,32 @@ async fn pictures_shade_the_cost_layer() {
         .ok_text(200);
     assert!(legend(&entering, "inscribed"));
 }
+
+/// The README's two pictures of one depot plan, without and with inflation, are what the
+/// service draws today: regenerate them with `UPDATE_PICTURES=1 cargo test --release --test
+/// http_costmaps readme_pictures`.
+#[tokio::test]
+async fn readme_pictures_are_current() {
+    let (api, id, _) = depot_api().await;
+    let plain = json!({"map_id": id, "start": point((40, 260)), "goal": point((585, 220)),
+        "robot_radius": 0.2});
+    let inflated = with(
+        &plain,
+        "inflation",
+        json!({"inflation_radius": 1.0, "cost_scaling_factor": 3.0}),
+    );
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/pictures");
+    for (name, body) in [("depot_plain.svg", plain), ("depot_inflated.svg", inflated)] {
+        let svg = api.post_json("/plan?format=svg", &body).await.ok_text(200);
+        let path = folder.join(name);
+        if std::env::var_os("UPDATE_PICTURES").is_some() {
+            std::fs::create_dir_all(&folder).unwrap();
+            std::fs::write(&path, &svg).unwrap();
+        }
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            committed == svg,
+            "{name} differs from what the service draws; regenerate it (see this test's doc)"
+        );
+    }
+}
