@@ -13,6 +13,8 @@
 //! - [`movingai`]: the Moving AI maps and scenarios in `../shared/movingai/` and the list of the
 //!   13 maps; the benchmark compiles this one file too;
 //! - [`check`]: the move-by-move path checker and the plain reference Dijkstra;
+//! - [`costmap`]: costmaps as plain cost bytes, Smac 2D's move cost and a reference Dijkstra on
+//!   them;
 //! - [`curve_check`]: the exact (rational) judge of smoothed polylines against blocked cells;
 //! - [`planner`]: the tests' one door to the core planner;
 //! - [`robot`]: robot-map uploads (Nav2 bundles as multipart and JSON, the shared robot maps)
@@ -25,6 +27,7 @@
 pub mod api;
 pub mod check;
 pub mod child;
+pub mod costmap;
 pub mod curve_check;
 pub mod keepalive;
 pub mod maps;
