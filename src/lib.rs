@@ -7,9 +7,12 @@
 //! The core — `grid`, `search`, `path`, `route` — is pure Rust: no HTTP, no async runtime, no serde.
 //! - [`grid`]: the ground floor: the map model (a padded bitset, and [`grid::MapData`] with
 //!   the unknown and graded layers and the frame), its parsers (Moving AI, Nav2 bundles,
-//!   `OccupancyGrid` data), the Nav2 export, obstacle inflation and the sample-map generators.
+//!   `OccupancyGrid` data), the Nav2 export, obstacle inflation, the cost layer in Nav2's scale
+//!   ([`grid::CostLayer`], built with Nav2's static-layer, inflation and keep-out rules on an
+//!   exact distance transform) and the sample-map generators.
 //!   It imports nothing else of the crate.
-//! - [`search`]: the planners (A*, Dijkstra, JPS, the paper's improved A*); every option and its
+//! - [`search`]: the planners (A*, Dijkstra, JPS, the paper's improved A*, each cost-aware on a
+//!   cost layer but JPS, and any-angle Lazy Theta*); every option and its
 //!   wire name (`options`), [`search::Query`] and its validation, [`search::PreparedMap`] (a
 //!   grid and what is derived from it once, such as the jump table), reusable scratch memory
 //!   and cancellation.
@@ -20,7 +23,7 @@
 //! - [`draw`]: SVG pictures of a plan, in the style of the paper's figures.
 //! - [`scen`]: Moving AI scenario files and the conformance / benchmark runner.
 //! - [`maps`]: the map store, a byte-bounded LRU cache of prepared maps and of their variants
-//!   (inflated copies, unknown space opened); [`maps::MapStore::resolve`] answers a plan's
+//!   (inflated copies, unknown space opened, cost layers); [`maps::MapStore::resolve`] answers a plan's
 //!   lookup under one lock; the preload and the `--data-dir` records.
 //! - [`exec`]: work off the async runtime: the planning pool (which also builds a plan's
 //!   inflated map under its deadline), and `run_blocking` for the other CPU-heavy jobs
