@@ -190,11 +190,12 @@ async fn theta_star_and_improved_astar_plan_on_the_cost_layer() {
     let nav2 = Nav2 {
         radius: 1.0,
         k: 3.0,
-        inscribed: 0.0,
+        inscribed: 0.2,
     };
-    let (start, goal) = PAIRS[0];
+    // The README's depot plan.
+    let (start, goal) = ((40, 260), (586, 220));
     let costed = json!({"map_id": id, "start": point(start), "goal": point(goal),
-        "inflation": {"inflation_radius": 1.0, "cost_scaling_factor": 3.0}});
+        "inflation": {"inflation_radius": 1.0, "cost_scaling_factor": 3.0, "inscribed_radius": 0.2}});
     let body = api
         .plan(&with(&costed, "algorithm", json!("theta_star")))
         .await
@@ -220,6 +221,16 @@ async fn theta_star_and_improved_astar_plan_on_the_cost_layer() {
         stats["inflection_nodes"].as_u64().unwrap() as usize,
         corners.len() - 2
     );
+    // No corner sits between two others on the same row or column: skipping it costs nothing.
+    for w in corners.windows(3) {
+        let row = w[0].1 == w[1].1 && w[1].1 == w[2].1;
+        let column = w[0].0 == w[1].0 && w[1].0 == w[2].0;
+        assert!(
+            !row && !column,
+            "a needless corner at {:?} in {corners:?}",
+            w[1]
+        );
+    }
 
     let body = api
         .plan(&with(&costed, "algorithm", json!("improved_astar")))

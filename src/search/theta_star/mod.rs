@@ -224,7 +224,7 @@ impl Search<'_> {
                 }
             }
             if here == self.goal {
-                return ThetaOutcome::Found(self.reconstruct(scratch));
+                return ThetaOutcome::Found(self.reconstruct(traversal, scratch));
             }
             scratch.close(cell);
             counts.expanded += 1;
@@ -323,34 +323,76 @@ impl Search<'_> {
         best
     }
 
-    /// The waypoints and the rasterised cells from start to goal, walked back from the goal.
-    fn reconstruct(&self, scratch: &ThetaScratch) -> ThetaFound {
+    /// The waypoints and the rasterised cells from start to goal, walked back from the goal,
+    /// with the corners that cost nothing to skip taken out ([`Self::pull_strings`]).
+    fn reconstruct<T: Traversal>(&self, traversal: &T, scratch: &ThetaScratch) -> ThetaFound {
         let (grid, stride) = (self.grid, self.stride);
-        let mut waypoints = vec![grid.cell_at(self.goal.padded)];
-        let mut cells = Vec::new();
-        let mut length = 0.0;
+        let mut corners = vec![self.goal];
         let mut child = self.goal;
         while child.padded != self.start {
-            let parent = Point::at(scratch.parent(child.padded), stride);
-            // The same walk that verified the segment, child to parent, so the raster is the one
-            // that was checked.
+            child = Point::at(scratch.parent(child.padded), stride);
+            corners.push(child);
+        }
+        let corners = self.pull_strings(traversal, corners);
+        let mut cells = Vec::new();
+        let (mut length, mut cost) = (0.0, 0.0);
+        for pair in corners.windows(2) {
+            let (child, parent) = (pair[0], pair[1]);
+            // The same walk that verified the segment, child to parent, so the raster is the
+            // one that was checked.
+            let mut units = 0;
             let clear = walk(grid, child, parent, |u| {
+                units += traversal.units(u);
                 cells.push(Cell::new((u % self.width) as u32, (u / self.width) as u32));
             });
-            debug_assert!(clear, "a verified parent is visible");
+            debug_assert!(clear, "a kept segment is visible");
             let (dx, dy) = (child.x - parent.x, child.y - parent.y);
             length += ((dx * dx + dy * dy) as f64).sqrt();
-            waypoints.push(grid.cell_at(parent.padded));
-            child = parent;
+            cost += self.segment(traversal, parent, child, units);
         }
         cells.push(grid.cell_at(self.start));
-        waypoints.reverse();
         cells.reverse();
+        let waypoints = corners
+            .iter()
+            .rev()
+            .map(|p| grid.cell_at(p.padded))
+            .collect();
         ThetaFound {
             waypoints,
             cells,
-            cost: scratch.g(self.goal.padded),
+            cost,
             length,
         }
+    }
+
+    /// Drops every corner whose two neighbours (in `corners`, goal first) see each other at no
+    /// more cost than the two segments through it.
+    ///
+    /// Lazy Theta* leaves such corners where a cell's assumed parent proved dearer than its key
+    /// — on a cost layer, wherever a segment crosses graded cells — and a neighbour one move
+    /// away became its parent instead: runs of corners one cell apart along a line. Skipping a
+    /// corner never raises the objective, so the path stays at least as good as the search's.
+    /// Greedy, one pass: at most three line-of-sight walks per corner.
+    fn pull_strings<T: Traversal>(&self, traversal: &T, corners: Vec<Point>) -> Vec<Point> {
+        let cost = |child: Point, parent: Point| {
+            segment_units(self.grid, traversal, child, parent)
+                .map(|units| self.segment(traversal, parent, child, units))
+        };
+        let mut kept: Vec<Point> = Vec::with_capacity(corners.len());
+        for (i, &corner) in corners.iter().enumerate() {
+            let (Some(&last), Some(&next)) = (kept.last(), corners.get(i + 1)) else {
+                kept.push(corner);
+                continue;
+            };
+            let through = cost(last, corner)
+                .zip(cost(corner, next))
+                .map(|(a, b)| a + b);
+            let skipping = cost(last, next);
+            match (skipping, through) {
+                (Some(direct), Some(through)) if direct <= through => {}
+                _ => kept.push(corner),
+            }
+        }
+        kept
     }
 }
