@@ -182,6 +182,23 @@ async fn inflation_costs_match_nav2_and_keep_paths_off_the_walls() {
         mean(&with) > mean(&without) + 1.0,
         "inflation keeps more clearance: {with:?} vs {without:?}"
     );
+    // A route through a via point runs every leg on the same layer.
+    let (start, goal) = PAIRS[0];
+    let route = json!({"map_id": id, "start": point(start), "goal": point(goal),
+        "via": [point(PAIRS[2].0)], "inflation": {"inflation_radius": 0.55, "cost_scaling_factor": 3.0},
+        "robot_radius": 0.2});
+    let body = api.plan(&route).await.ok(200);
+    let legs = body["legs"].as_array().expect("legs");
+    assert_eq!(legs.len(), 2);
+    for leg in legs {
+        let path = cells_of(&leg["path"]);
+        assert!(path.iter().all(|&c| nav2.cost(&grid, c) < 253));
+        assert!(
+            leg["stats"]["max_cost"].as_u64().is_some(),
+            "{}",
+            leg["stats"]
+        );
+    }
 }
 
 #[tokio::test]
