@@ -49,6 +49,10 @@ pub const MIN_DISTANCE_M: f64 = 3.0;
 /// gridplan cells; `cost(cell)` is the inflated cost. Pairs come in the order metrics.py draws
 /// them (it keeps a pair only when every planner finds a path; a caller drops pairs it cannot
 /// plan and may draw more).
+///
+/// metrics.py reads the resolution from `nav2_msgs/CostmapMetaData`, where it is a `float32`,
+/// so the distance test here uses `resolution` rounded to `f32` (0.05 becomes
+/// 0.0500000007…): a goal about 3 m away is kept or refused as there.
 pub fn draw(
     width: u32,
     height: u32,
@@ -56,10 +60,11 @@ pub fn draw(
     cost: impl Fn(Cell) -> u8,
     count: usize,
 ) -> Vec<(Cell, Cell)> {
+    let resolution = f64::from(resolution as f32);
     let mut random = PythonRandom::seed(SEED);
     // `costmap[row, col]`, row 0 at the bottom.
     let at = |row: u32, col: u32| cost(Cell::new(col, height - 1 - row));
-    let mut pick = |random: &mut PythonRandom| {
+    let pick = |random: &mut PythonRandom| {
         let row = random.randint(SIDE_BUFFER, height - SIDE_BUFFER);
         let col = random.randint(SIDE_BUFFER, width - SIDE_BUFFER);
         (row, col)
@@ -90,12 +95,21 @@ pub fn draw(
 }
 
 /// Checks the generator against CPython 3 — `random.seed(33); [random.randint(100, 1900) for
-/// _ in range(5)]` then `random.uniform(0, 1)`, run by hand on this machine — so that the
+/// _ in range(5)]` then `random.uniform(0, 1)`, run by hand on this machine (Python 3 here
+/// prints `[1268, 442, 1394, 577, 1773] 0.840763325074992`) — so that the
 /// benchmark refuses to run on pairs other than Nav2's. (A `harness = false` bench runs no
 /// `#[test]`s, so the bench calls this first.)
 pub fn check_against_python() {
     let mut random = PythonRandom::seed(33);
     let ints: Vec<u32> = (0..5).map(|_| random.randint(100, 1900)).collect();
-    assert_eq!(ints, [1268, 442, 1394, 577, 1773], "randint differs from CPython");
-    assert_eq!(random.uniform01(), 0.840763325074992, "random() differs from CPython");
+    assert_eq!(
+        ints,
+        [1268, 442, 1394, 577, 1773],
+        "randint differs from CPython"
+    );
+    assert_eq!(
+        random.uniform01(),
+        0.840763325074992,
+        "random() differs from CPython"
+    );
 }

@@ -9,7 +9,7 @@ use gridplan::grid::{Cell, Grid};
 /// Metres a cell.
 pub const RESOLUTION: f64 = 0.05;
 
-/// Cells in `metres`.
+/// Cells in `decimetres`.
 const fn cells(decimetres: u32) -> u32 {
     // 5 cm a cell: 2 cells a decimetre.
     decimetres * 2
