@@ -24,7 +24,7 @@
 //! then the targets, printed as met or not met, never asserted: timings depend on the
 //! machine and its load.
 //!
-//! Run (about 8 minutes on the 2-core development machine):
+//! Run (about 4 minutes on the 2-core development machine, shared, at load 4 to 9):
 //! `cargo bench --bench costmaps -- --warm-up-time 1 --measurement-time 3`.
 //! Under `cargo test --benches` criterion runs each benchmark once, on 5 pairs and the
 //! smallest site, and the tables are skipped.
