@@ -86,6 +86,10 @@ impl CostLayer {
 }
 
 /// The static layer's costs of the map's cells, row-major; `None` when told to stop.
+///
+/// Free and blocked come from the grid 64 cells at a time; the unknown and graded layers, when
+/// the map has them, then overwrite their own cells (unknown cells are blocked in the grid,
+/// graded ones free, so the order does not matter).
 fn static_costs(
     map: &MapParts<'_>,
     use_map_costs: bool,
@@ -93,27 +97,34 @@ fn static_costs(
 ) -> Option<Vec<u8>> {
     let grid = map.grid;
     let (w, h) = (grid.width() as usize, grid.height() as usize);
-    let graded = map.graded.filter(|_| use_map_costs);
     let mut costs = vec![CostLayer::FREE; w * h];
     for (y, row) in costs.chunks_exact_mut(w.max(1)).enumerate() {
         if y % ROWS_PER_POLL == 0 && should_stop() {
             return None;
         }
         let first = grid.padded_index(Cell::new(0, y as u32));
-        for (x, cost) in row.iter_mut().enumerate() {
-            if !grid.is_free_padded(first + x) {
-                let cell = Cell::new(x as u32, y as u32);
-                *cost = if map.unknown.is_some_and(|u| u.contains(cell)) {
-                    CostLayer::UNKNOWN
-                } else {
-                    CostLayer::LETHAL
-                };
-            } else if let Some(graded) = graded {
-                if let Some(v) = graded.get(Cell::new(x as u32, y as u32)) {
-                    // Nav2: `double scale = value / lethal_threshold; return scale * 254;`,
-                    // truncated to an unsigned char.
-                    *cost = (f64::from(v) / LETHAL_OCCUPANCY * f64::from(CostLayer::LETHAL)) as u8;
-                }
+        for (chunk, block) in row.chunks_mut(64).enumerate() {
+            let free = grid.bits_from(first + chunk * 64);
+            for (i, cost) in block.iter_mut().enumerate() {
+                // 0 for a free cell, 254 for a blocked one, without a branch.
+                *cost = CostLayer::LETHAL * (1 - (free >> i & 1) as u8);
+            }
+        }
+    }
+    if let Some(unknown) = map.unknown {
+        for cell in unknown.iter().filter(|c| grid.contains(*c)) {
+            let cost = &mut costs[cell.y as usize * w + cell.x as usize];
+            if *cost == CostLayer::LETHAL {
+                *cost = CostLayer::UNKNOWN;
+            }
+        }
+    }
+    if let Some(graded) = map.graded.filter(|_| use_map_costs) {
+        for (cost, &v) in costs.iter_mut().zip(graded.bytes()) {
+            if v > 0 && *cost == CostLayer::FREE {
+                // Nav2: `double scale = value / lethal_threshold; return scale * 254;`,
+                // truncated to an unsigned char.
+                *cost = (f64::from(v) / LETHAL_OCCUPANCY * f64::from(CostLayer::LETHAL)) as u8;
             }
         }
     }
@@ -164,6 +175,23 @@ fn inflate(
     let table: Vec<u8> = (0..table_len)
         .map(|d2| nav2_cost((d2 as f64).sqrt(), resolution, inflation))
         .collect();
+    // Past the inflation radius the cost is 0, which changes no cell. When the table reaches
+    // the radius, one more entry says so and every cell reads the table without a branch.
+    let beyond = table.len() as u64;
+    let covers_radius = reach < beyond;
+    let table: Vec<u8> = table.into_iter().chain([CostLayer::FREE]).collect();
+    let cost_at = |d2: u32| {
+        let d2 = u64::from(d2);
+        if covers_radius {
+            table[d2.min(beyond) as usize]
+        } else if d2 > reach {
+            CostLayer::FREE
+        } else if d2 < beyond {
+            table[d2 as usize]
+        } else {
+            nav2_cost((d2 as f64).sqrt(), resolution, inflation)
+        }
+    };
     let width = distance.width().max(1) as usize;
     let rows = costs
         .chunks_exact_mut(width)
@@ -173,25 +201,26 @@ fn inflate(
             return None;
         }
         for (cost, &d2) in row.iter_mut().zip(squared) {
-            if u64::from(d2) > reach {
-                continue;
-            }
-            let inflated = match table.get(d2 as usize) {
-                Some(&c) => c,
-                None => nav2_cost(f64::from(d2).sqrt(), resolution, inflation),
-            };
-            *cost = if *cost == CostLayer::UNKNOWN {
-                if inflated >= CostLayer::INSCRIBED {
-                    inflated
-                } else {
-                    CostLayer::UNKNOWN
-                }
-            } else {
-                (*cost).max(inflated)
-            };
+            let inflated = cost_at(d2);
+            *cost = combine(*cost, inflated);
         }
     }
     Some(())
+}
+
+/// A cell's cost once the inflation layer has been over it, as Nav2's `updateCosts` combines
+/// them: an unknown cell takes only an inscribed or lethal cost, any other the larger.
+#[inline]
+fn combine(old: u8, inflated: u8) -> u8 {
+    if old == CostLayer::UNKNOWN {
+        if inflated >= CostLayer::INSCRIBED {
+            inflated
+        } else {
+            CostLayer::UNKNOWN
+        }
+    } else {
+        old.max(inflated)
+    }
 }
 
 /// Makes the mask's occupied cells (blocked and not unknown) lethal; `None` when told to stop.
