@@ -45,8 +45,9 @@ impl CostLayer {
     ///
     /// Errors: [`CostLayerError::MaskMismatch`] when the mask's size or frame is not the map's.
     ///
-    /// Time O(cells) (about 20 ms for a 2000 × 2000 map, see the README), memory 5 bytes per
-    /// cell.
+    /// Time O(cells): 40–50 ms for the 2000 × 2000 `100by100_10` with inflation, most of it
+    /// the distance transform (`cargo test --release --test costmap -- --ignored`); memory
+    /// 5 bytes per cell.
     pub fn build(
         map: MapParts<'_>,
         spec: &CostSpec<'_>,

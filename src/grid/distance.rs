@@ -21,7 +21,7 @@
 //! Everything is integer arithmetic (Meijster, Roerdink & Hesselink's form of the envelope), so
 //! the result is exact, not a float approximation.
 //!
-//! Time O(width · height) (about 25 ms for 2000 × 2000 cells); memory 4 bytes per cell (the
+//! Time O(width · height), a few nanoseconds per cell; memory 4 bytes per cell (the
 //! result, also the scratch of step 1) plus O(width) words of scratch.
 
 use super::Cell;
