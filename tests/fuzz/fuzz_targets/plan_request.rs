@@ -1,8 +1,9 @@
-//! The `POST /plan` body: decoding it and reading its settings and its points (both frames,
-//! via points, tolerances) never panic, and settings that convert also pass the core's own
-//! validation.
+//! The `POST /plan` body: decoding it and reading its settings, its costmap settings and its
+//! points (both frames, via points, tolerances) never panic, and settings that convert also
+//! pass the core's own validation.
 #![no_main]
 
+use gridplan::http::cost_request::CostRequest;
 use gridplan::http::plan_request::{query_settings, CreatePlanRequest, RouteRequest};
 use libfuzzer_sys::fuzz_target;
 
@@ -10,7 +11,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(request) = serde_json::from_slice::<CreatePlanRequest>(data) else {
         return;
     };
-    if let Ok(query) = query_settings(&request) {
+    let Ok(costs) = CostRequest::try_from(&request) else {
+        return;
+    };
+    if let Ok(query) = query_settings(&request, &costs) {
         assert!(
             query.validate().is_ok(),
             "converted settings fail validation: {query:?}"
