@@ -16,8 +16,8 @@ use std::path::PathBuf;
 use tokio::net::TcpListener;
 
 /// Error bodies that quote client input must stay under this many bytes: the shortened quote
-/// (about 100 characters) plus our own words, of which serde's list of the plan request's 38
-/// known fields is the longest (about 530 bytes).
+/// (about 100 characters) plus our own words, of which serde's list of the plan request's 32
+/// known fields is the longest (about 500 bytes).
 const SHORT_BODY: usize = 800;
 
 /// Asserts an error answer whose body is short, and returns the body.

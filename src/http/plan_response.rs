@@ -82,7 +82,8 @@ impl PlanStats {
         let min_clearance = costs.and_then(|c| c.min_clearance);
         Self {
             path_cost: plan.weighted_cost.unwrap_or(plan.cost),
-            length: costs.map(|_| plan.cost),
+            // Wherever the objective is not the length: a cost layer, or Theta*'s own model.
+            length: plan.weighted_cost.map(|_| plan.cost),
             path_nodes: plan.path.len(),
             inflection_nodes: plan.inflection_nodes,
             expanded_nodes: plan.stats.counts.expanded,
