@@ -188,6 +188,8 @@ async fn inflation_costs_match_nav2_and_keep_paths_off_the_walls() {
         "via": [point(PAIRS[2].0)], "inflation": {"inflation_radius": 0.55, "cost_scaling_factor": 3.0},
         "robot_radius": 0.2});
     let body = api.plan(&route).await.ok(200);
+    // The joined path's statistics are the whole path's: the junction cell counted once.
+    check_costed(&body, &grid, &nav2, start, goal, 2.0);
     let legs = body["legs"].as_array().expect("legs");
     assert_eq!(legs.len(), 2);
     for leg in legs {

@@ -27,9 +27,9 @@
 mod leg;
 mod nearest;
 
-use crate::grid::{Cell, Grid};
+use crate::grid::{Cell, CostLayer, Grid};
 use crate::path;
-use crate::search::{MapView, Plan, PlanError, Query, Scratch, SearchStats, Stop};
+use crate::search::{self, MapView, Plan, PlanError, Query, Scratch, SearchStats, Stop};
 
 /// A point to plan from or to: the cell it lies in and where in it, in continuous cell
 /// coordinates (cell centres at whole numbers), so that distances are measured from the point
@@ -200,6 +200,9 @@ pub fn plan_route<'a>(
         .map_err(|e| RouteError::at(0, false, e.into()))?;
     check_bounds(grid, route)?;
     let (start, snapped_start) = leg::snap_start(grid, route)?;
+    let costs = map
+        .costs()
+        .map(|layer| (layer, route.query.cost_travel_multiplier));
     let mut legs: Vec<Leg> = Vec::with_capacity(route.via.len() + 1);
     let mut from = start;
     let targets = route.via.iter().chain(std::iter::once(&route.goal));
@@ -211,10 +214,10 @@ pub fn plan_route<'a>(
         from = *leg.leg.plan.path.last().unwrap_or(&from);
         legs.push(leg.leg);
         if !reached {
-            return Ok(join(legs, snapped_start, true));
+            return Ok(join(legs, snapped_start, true, costs));
         }
     }
-    Ok(join(legs, snapped_start, false))
+    Ok(join(legs, snapped_start, false, costs))
 }
 
 fn check_bounds(grid: &Grid, route: &Route) -> Result<(), RouteError> {
@@ -241,8 +244,14 @@ fn check_bounds(grid: &Grid, route: &Route) -> Result<(), RouteError> {
     Ok(())
 }
 
-/// The route's joined plan from its legs (at least one).
-fn join(legs: Vec<Leg>, snapped_start: Option<Snap>, partial: bool) -> RoutePlan {
+/// The route's joined plan from its legs (at least one). On a cost layer (`costs`: the layer and
+/// the query's multiplier) the path's cell costs are those of the joined path.
+fn join(
+    legs: Vec<Leg>,
+    snapped_start: Option<Snap>,
+    partial: bool,
+    costs: Option<(&CostLayer, f64)>,
+) -> RoutePlan {
     let plans = || legs.iter().map(|l| &l.plan);
     let mut path: Vec<Cell> = Vec::with_capacity(plans().map(|p| p.path.len()).sum());
     let mut waypoints = plans().all(|p| p.waypoints.is_some()).then(Vec::new);
@@ -278,12 +287,13 @@ fn join(legs: Vec<Leg>, snapped_start: Option<Snap>, partial: bool) -> RoutePlan
     let single = (legs.len() == 1).then(|| &legs[0].plan);
     let plan = Plan {
         cost: plans().map(|p| p.cost).fold(0.0, |a, b| a + b),
-        // The objective adds up leg by leg (each move belongs to one leg); the cell costs of a
-        // joined path would need the junction cells' costs, which the legs do not keep.
+        // The objective adds up leg by leg (each move belongs to one leg, and a `theta_star`
+        // leg's is Theta*'s own); the cell costs are read along the joined path, so that a
+        // junction cell counts once in the mean.
         weighted_cost: plans()
             .map(|p| p.weighted_cost)
             .try_fold(0.0, |a, b| b.map(|b| a + b)),
-        path_costs: single.and_then(|p| p.path_costs),
+        path_costs: costs.map(|(layer, multiplier)| search::path_costs(&path, layer, multiplier).1),
         inflection_nodes: path::inflection_nodes(&path),
         optimal: plans().all(|p| p.optimal),
         path,

@@ -33,6 +33,7 @@ mod theta_star;
 pub use adaptive::{AdaptiveWeight, ObstacleSums};
 pub use astar::Counts;
 pub use cost::Cost;
+pub(crate) use costed::path_costs;
 pub use costed::PathCosts;
 pub use general::GeneralScratch;
 pub use heuristic::Heuristic;
