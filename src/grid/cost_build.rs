@@ -257,15 +257,34 @@ impl CostLayer {
     pub fn check_mask(map: MapParts<'_>, mask: MapParts<'_>) -> Result<(), CostLayerError> {
         check_mask(&map, &mask)
     }
+
+    /// The same check for any mask that must lie on the map cell for cell (a speed mask too),
+    /// its messages naming it `what`.
+    pub fn check_aligned(
+        map: MapParts<'_>,
+        mask: MapParts<'_>,
+        what: &str,
+    ) -> Result<(), CostLayerError> {
+        check_aligned(&map, &mask, what)
+    }
+}
+
+/// Checks that the keep-out mask lies on the map cell for cell.
+fn check_mask(map: &MapParts<'_>, mask: &MapParts<'_>) -> Result<(), CostLayerError> {
+    check_aligned(map, mask, "keep-out mask")
 }
 
 /// Checks that the mask lies on the map cell for cell: the same size and the same frame.
-fn check_mask(map: &MapParts<'_>, mask: &MapParts<'_>) -> Result<(), CostLayerError> {
+fn check_aligned(
+    map: &MapParts<'_>,
+    mask: &MapParts<'_>,
+    what: &str,
+) -> Result<(), CostLayerError> {
     let size = |p: &MapParts<'_>| (p.grid.width(), p.grid.height());
     let ((w, h), (mw, mh)) = (size(map), size(mask));
     if (w, h) != (mw, mh) {
         return Err(CostLayerError::MaskMismatch(format!(
-            "the keep-out mask is {mw} x {mh} cells, the map {w} x {h}"
+            "the {what} is {mw} x {mh} cells, the map {w} x {h}"
         )));
     }
     let same = match (map.frame, mask.frame) {
@@ -287,7 +306,7 @@ fn check_mask(map: &MapParts<'_>, mask: &MapParts<'_>) -> Result<(), CostLayerEr
         return Ok(());
     }
     Err(CostLayerError::MaskMismatch(format!(
-        "the keep-out mask's frame ({}) is not the map's ({})",
+        "the {what}'s frame ({}) is not the map's ({})",
         describe(mask.frame),
         describe(map.frame)
     )))

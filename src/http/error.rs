@@ -92,7 +92,7 @@ pub enum ApiError {
     /// 422 `no_frame`: metres (`"frame": "world"`, `robot_radius`) on a map without a frame.
     #[error("{0}")]
     NoFrame(String),
-    /// 422 `mask_mismatch`: a keep-out mask whose size or frame is not the map's.
+    /// 422 `mask_mismatch`: a keep-out or speed mask whose size or frame is not the map's.
     #[error("{0}")]
     MaskMismatch(String),
     /// 422 `start_out_of_bounds`, `via_out_of_bounds` or `goal_out_of_bounds`: a point in

@@ -16,6 +16,7 @@ pub mod map_forms;
 mod map_upload;
 pub mod maps;
 pub mod metrics;
+pub mod motion_request;
 pub mod openapi;
 pub mod plan;
 pub mod plan_request;

@@ -3,7 +3,9 @@
 //! `openapi/openapi.json` is the committed copy; `tests/openapi.rs` fails when it drifts.
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
-use super::{error, health, limits, map_export, map_forms, maps, metrics, plan, types, world};
+use super::{
+    error, health, limits, map_export, map_forms, maps, metrics, motion_request, plan, types, world,
+};
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
@@ -29,6 +31,7 @@ use utoipa::{Modify, OpenApi};
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
         world::RequestPoint, world::Pose, world::WorldPoint, world::SnapJson, plan::LegJson,
+        motion_request::MotionJson, motion_request::SpeedMaskJson, motion_request::ItineraryPoint,
     )),
     modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
     tags(

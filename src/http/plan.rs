@@ -4,6 +4,7 @@ use super::body::{parse_json, read_body};
 use super::cost_request::CostRequest;
 use super::error::{ApiError, ErrorBody};
 use super::lookup::stored_map;
+use super::motion_request::{Itinerary, MotionRequest, Timing};
 pub use super::plan_request::CreatePlanRequest;
 use super::plan_request::{query_settings, RouteRequest};
 pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
@@ -57,11 +58,11 @@ const MAX_INFLATE: u32 = 64;
     responses(
         (status = 200, description = "A path was found (JSON, or an SVG picture with `format=svg`)",
             content((PlanResponse = "application/json"), (String = "image/svg+xml"))),
-        (status = 400, description = "`invalid_request`: malformed JSON, missing or mistyped fields, unknown algorithm, preset or option value, neighborhood other than 4/8/16/\"16-8\", negative timeout, inflate over 64; a frame other than `cell`/`world`, a cell coordinate that is not a whole number from 0, a world coordinate or tolerance that is not finite, a negative tolerance or `robot_radius`, a `robot_radius` over 64 cells, more than 64 `via` points, `on_unreachable` other than `fail`/`closest`", body = ErrorBody,
+        (status = 400, description = "`invalid_request`: malformed JSON, missing or mistyped fields, unknown algorithm, preset or option value, neighborhood other than 4/8/16/\"16-8\", negative timeout, inflate over 64; a frame other than `cell`/`world`, a cell coordinate that is not a whole number from 0, a world coordinate or tolerance that is not finite, a negative tolerance or `robot_radius`, a `robot_radius` over 64 cells, more than 64 `via` points, `on_unreachable` other than `fail`/`closest`; a `motion` speed that is not a finite number above 0, a `speed_mask` without `motion`, of a `type` other than `percent`/`absolute` or with a base or multiplier that is not finite, an itinerary whose times overflow", body = ErrorBody,
             example = json!({"code": "invalid_request", "message": "goal_tolerance must be a finite number of m from 0, got -0.5"})),
-        (status = 404, description = "`map_not_found`", body = ErrorBody),
+        (status = 404, description = "`map_not_found`: the map, or the `keepout_mask` or `speed_mask` map", body = ErrorBody),
         (status = 413, description = "`payload_too_large`, or `map_too_large` for an inline map", body = ErrorBody),
-        (status = 422, description = "`start_out_of_bounds`, `goal_out_of_bounds`, `via_out_of_bounds`, `start_blocked`, `goal_blocked`, `via_blocked` (also after inflation; with a tolerance, the message names it), `no_frame` (metres on a map without a frame), `invalid_map` (inline map), or `no_path` / `plan_timeout` with `stats`. With `via`, a failed leg adds `last_reached_index` (the index in `via` of the last via point reached, −1 for none)", body = ErrorBody,
+        (status = 422, description = "`start_out_of_bounds`, `goal_out_of_bounds`, `via_out_of_bounds`, `start_blocked`, `goal_blocked`, `via_blocked` (also after inflation; with a tolerance, the message names it), `no_frame` (metres on a map without a frame), `mask_mismatch` (a keep-out or speed mask of another size or frame than the map), `invalid_map` (inline map), or `no_path` / `plan_timeout` with `stats`. With `via`, a failed leg adds `last_reached_index` (the index in `via` of the last via point reached, −1 for none)", body = ErrorBody,
             example = json!({"code": "no_path", "message": "leg 2 of 2: the goal cannot be reached from via[0], and no reachable free cell lies within the goal_tolerance of 0.3 m",
                 "stats": {"expanded_nodes": 1834, "generated_nodes": 1900, "search_time_us": 210.5}, "last_reached_index": 0})),
         (status = 503, description = "`overloaded` (with `Retry-After`) or `shutting_down`", body = ErrorBody),
@@ -81,6 +82,7 @@ pub async fn create_plan(
     let mut query = query_settings(&request, &costs)?;
     query.record_expanded = picture;
     let points = RouteRequest::try_from(&request)?;
+    let motion = MotionRequest::read(request.motion.as_ref(), request.speed_mask.as_ref())?;
     if costs.is_costed() {
         on_cost_layer(&mut query, &request)?;
     }
@@ -95,6 +97,8 @@ pub async fn create_plan(
         Some(id) => Some(keepout_mask(&state, id, &located).await?),
         None => None,
     };
+    let parts = located.prepared().parts();
+    let motion = MotionRequest::on_map(motion, &state, parts, &geometry, points.frame).await?;
     // Checked either way, so that a robot radius on a map without a frame is always 422.
     let grown = points.inflation(inflate, &geometry, MAX_INFLATE)?;
     let variant = Variant {
@@ -114,6 +118,7 @@ pub async fn create_plan(
         picture,
         world: geometry.to_world(points.frame),
         received,
+        motion,
     };
     if points.is_single_search() {
         answer.plan(source, route.query).await
@@ -169,6 +174,8 @@ struct Answer<'a> {
     /// For world-frame requests: the map's frame, to answer in metres too.
     world: Option<ToWorld<'a>>,
     received: Instant,
+    /// With `motion`: how to time the plan.
+    motion: Option<Timing>,
 }
 
 impl Answer<'_> {
@@ -184,7 +191,9 @@ impl Answer<'_> {
         if self.picture {
             return draw(map, query, plan).await;
         }
-        json_response(&PlanResponse::new(&query, plan, self.world, self.received))
+        let itinerary = self.itinerary(&[&plan])?;
+        let response = PlanResponse::new(&query, plan, self.world, self.received);
+        json_response(&response.timed(itinerary))
     }
 
     /// Several searches (via points, snapping, the closest cell) as one job.
@@ -211,8 +220,16 @@ impl Answer<'_> {
         if self.picture {
             return draw(map, query, planned.plan).await;
         }
+        let legs: Vec<&Plan> = planned.legs.iter().map(|l| &l.plan).collect();
+        let itinerary = self.itinerary(&legs)?;
         let response = PlanResponse::route(&query, planned, shape, self.world, self.received);
-        json_response(&response)
+        json_response(&response.timed(itinerary))
+    }
+
+    /// The timed itinerary along `legs`, with `motion`.
+    fn itinerary(&self, legs: &[&Plan]) -> Result<Option<Itinerary>, ApiError> {
+        let timing = self.motion.as_ref();
+        timing.map(|m| m.itinerary(legs, self.world)).transpose()
     }
 
     /// Counts a search (or a route's searches) in the metrics, when it ran.

@@ -8,6 +8,7 @@
 
 use super::cost_request::{CostRequest, InflationJson};
 use super::error::ApiError;
+use super::motion_request::{MotionJson, SpeedMaskJson};
 use super::types::MapJson;
 use super::world::{Endpoint, Geometry, ParsedPoint, RequestFrame, RequestPoint};
 use crate::grid::{shorten, Cell};
@@ -189,6 +190,18 @@ pub struct CreatePlanRequest {
     /// (also the default).
     #[schema(example = 1000)]
     pub timeout_ms: Option<i64>,
+    /// A robot's limits: the answer adds `itinerary`, the waypoints (after co-linear removal,
+    /// via points kept) with the time the robot reaches each, and `stats.duration_s`. The
+    /// robot drives each straight piece from rest to rest with a trapezoidal speed profile and
+    /// turns in place at each waypoint, as Open-RMF schedules a differential-drive robot.
+    pub motion: Option<MotionJson>,
+    /// A Nav2 speed-filter mask capping the speed cell by cell, with its filter info (needs
+    /// `motion`). A mask value v of 1..100 limits the speed to v · multiplier + base: percent of
+    /// `max_speed` (`percent`; no limit outside 0..100) or a speed (`absolute`, at most
+    /// `max_speed`; no limit below 0); a limit of 0, and a value of 0, mean no limit; an unknown
+    /// cell keeps the limit in force — all as Nav2's speed filter. Speeds change within the
+    /// acceleration limit before a slower cell is entered.
+    pub speed_mask: Option<SpeedMaskJson>,
 }
 
 impl TryFrom<&CreatePlanRequest> for QueryOptions {

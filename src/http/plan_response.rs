@@ -4,6 +4,7 @@
 //! A cell-frame plan without route features answers exactly as before: every field added
 //! since is skipped unless the request asked for what fills it.
 
+use super::motion_request::{Itinerary, ItineraryPoint};
 use super::types::{micros, Point};
 use super::world::{snap_json, Pose, RequestFrame, SnapJson, ToWorld};
 use crate::route::RoutePlan;
@@ -72,6 +73,9 @@ pub struct PlanStats {
     /// Length of the smoothed curve in metres, in the world frame with `smoothing: "bezier"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub smoothed_length_m: Option<f64>,
+    /// With `motion`: seconds from the start to the goal (the itinerary's last `t`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
 }
 
 impl PlanStats {
@@ -101,6 +105,7 @@ impl PlanStats {
             mean_cost: costs.map(|c| c.mean_cost),
             min_clearance,
             min_clearance_m: min_clearance.and_then(metres),
+            duration_s: None,
         }
     }
 }
@@ -179,6 +184,10 @@ pub struct PlanResponse {
     /// none).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub last_reached_index: Option<i64>,
+    /// With `motion`: the waypoints from start to goal (each leg's, with `via`), each with the
+    /// time the robot reaches it; in metres in the world frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub itinerary: Option<Vec<ItineraryPoint>>,
 }
 
 /// What a route's answer shows beyond its joined plan.
@@ -278,7 +287,17 @@ impl PlanResponse {
             snapped_goal: None,
             legs: None,
             last_reached_index: None,
+            itinerary: None,
         }
+    }
+
+    /// The response with `itinerary` (from `motion`), if any.
+    pub fn timed(mut self, itinerary: Option<Itinerary>) -> Self {
+        if let Some(itinerary) = itinerary {
+            self.stats.duration_s = Some(itinerary.duration_s);
+            self.itinerary = Some(itinerary.points);
+        }
+        self
     }
 
     /// About how many bytes its JSON takes, to size the buffer once.
@@ -297,6 +316,7 @@ impl PlanResponse {
             + poses(&self.path_world)
             + poses(&self.waypoints_world)
             + poses(&self.smoothed_world)
+            + 64 * self.itinerary.as_ref().map_or(0, Vec::len)
             + legs
     }
 }

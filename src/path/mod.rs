@@ -1,13 +1,17 @@
-//! What happens after the search: measuring and smoothing paths, and the exact check that a
-//! smoothed polyline stays out of blocked cells.
+//! What happens after the search: measuring and smoothing paths, the exact check that a
+//! smoothed polyline stays out of blocked cells, and the times a robot reaches its waypoints.
 
 mod clearance;
 mod collinear;
+mod motion;
 mod orient;
 mod smooth;
 
 pub use clearance::{polyline_clear, segment_clear};
 pub use collinear::remove_collinear;
+pub use motion::{
+    itinerary, FilterType, MotionError, MotionLimits, SpeedFilter, SpeedLimit, SpeedMask, Timed,
+};
 pub use smooth::{bezier_smooth, polyline_length, SAMPLE_SPACING};
 
 use crate::grid::Cell;
