@@ -16,7 +16,8 @@
 //!   wire name (`options`), [`search::Query`] and its validation, [`search::PreparedMap`] (a
 //!   grid and what is derived from it once, such as the jump table), reusable scratch memory
 //!   and cancellation.
-//! - [`path`]: after the search: path metrics, co-linear removal and Bezier smoothing.
+//! - [`path`]: after the search: path metrics, co-linear removal, Bezier smoothing and timed
+//!   itineraries (`path/motion/`: trapezoidal profiles, Nav2's speed filter).
 //! - [`route`]: several searches for one request: via points in order, a blocked start or an
 //!   unreachable goal snapped within a tolerance, the closest cell when the goal is out of
 //!   reach; in cells, like the rest of the core.

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use tokio::net::TcpListener;
 
 /// Error bodies that quote client input must stay under this many bytes: the shortened quote
-/// (about 100 characters) plus our own words, of which serde's list of the plan request's 32
+/// (about 100 characters) plus our own words, of which serde's list of the plan request's 34
 /// known fields is the longest (about 500 bytes).
 const SHORT_BODY: usize = 800;
 
