@@ -335,6 +335,18 @@ async fn bad_motion_settings_are_refused_with_their_names() {
         let message = e["message"].as_str().unwrap();
         assert!(message.contains(words), "{body}: {message}");
     }
+    // JSON has no infinity or NaN: a number too large for f64, or a bare word, is refused as
+    // malformed JSON before the limits are looked at.
+    for raw in ["1e999", "NaN", "Infinity"] {
+        let motion = format!("{{\"motion\": {{\"max_speed\": {raw}}}, ");
+        let body = base.to_string().replacen('{', &motion, 1);
+        let e = api
+            .post("/plan", Some("application/json"), body)
+            .await
+            .error(400, "invalid_request");
+        let message = e["message"].as_str().unwrap();
+        assert!(message.contains("invalid JSON"), "{raw}: {message}");
+    }
     let e = api
         .plan(&masked(
             json!({"map_id": "no-such-mask", "type": "percent"}),
