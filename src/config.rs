@@ -14,6 +14,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
+/// Default `--max-batch`: items in one `POST /plan/batch`.
+pub const DEFAULT_MAX_BATCH: usize = 1000;
 /// Default listen address.
 pub const DEFAULT_ADDR: &str = "0.0.0.0:8080";
 /// Default map cell limit: 8192 × 8192, the largest map the service is specified to plan on.
@@ -134,6 +136,9 @@ pub struct ServeConfig {
     /// `--plan-timeout-ms`) starts when a worker takes the plan.
     #[arg(long, env = "GRIDPLAN_QUEUE_TIMEOUT_MS", default_value_t = DEFAULT_QUEUE_TIMEOUT_MS)]
     pub queue_timeout_ms: u64,
+    /// Most items in one `POST /plan/batch`; more are refused with 413 `batch_too_large`.
+    #[arg(long, env = "GRIDPLAN_MAX_BATCH", default_value_t = DEFAULT_MAX_BATCH)]
+    pub max_batch: usize,
 
     // Connections.
     /// Longest a request head may take to arrive, in milliseconds: from the accept on a new
@@ -221,6 +226,7 @@ impl Default for ServeConfig {
             max_scratch_bytes: DEFAULT_MAX_SCRATCH_BYTES,
             max_inline_cells: DEFAULT_MAX_INLINE_CELLS,
             queue_timeout_ms: DEFAULT_QUEUE_TIMEOUT_MS,
+            max_batch: DEFAULT_MAX_BATCH,
 
             // Connections.
             header_timeout_ms: DEFAULT_HEADER_TIMEOUT_MS,
@@ -339,6 +345,11 @@ pub struct LoadtestArgs {
     /// The planner and its settings, sent with every request.
     #[command(flatten)]
     pub plan: PlanOptions,
+    /// Connections that keep `POST /plan/batch` busy during every level, each sending the
+    /// whole pair pool as one batch again as soon as its last is answered; with
+    /// `--connections 0`, only they run.
+    #[arg(long, default_value_t = 0)]
+    pub batch_clients: usize,
     /// A flag for the server child, e.g. `--server-arg=--plan-queue=8`; repeatable.
     #[arg(long = "server-arg", allow_hyphen_values = true)]
     pub server_args: Vec<String>,

@@ -14,6 +14,14 @@
 //! A job is a [`Task`]: one plan, or a route of several searches (via points, snapping), which
 //! runs on one worker with one scratch under the one deadline and cancel flag of its request.
 //!
+//! Batches (`POST /plan/batch`, `/plan/compare`) share the one FIFO queue with single plans,
+//! but each of their items enters it only holding a slot of the pool's [`BatchLane`], which
+//! has twice as many slots as there are workers, whatever the number of batches: a single
+//! plan arriving during a 1000-item batch waits behind at most that many batch jobs (one
+//! "chunk"), never behind the batch. Twice the workers, not once, so that a worker finishing
+//! a batch job finds the next one queued while the async side turns the answer into the next
+//! submission.
+//!
 //! The hand-off is a `VecDeque` behind a `Mutex` with a `Condvar`, and a count of sleeping
 //! workers so that a push wakes a worker only when one is asleep. It replaced a `sync_channel`
 //! whose receiver the workers shared behind a `Mutex`: there, the worker waiting for the lock
@@ -211,6 +219,29 @@ pub struct PlanPool {
     /// Longest a job waits for a worker before [`ExecError::Overloaded`].
     queue_timeout: Duration,
     workers: usize,
+    /// The slots batch items take before they are queued.
+    batch_lane: BatchLane,
+}
+
+/// The slots that bound how many batch jobs are queued or running at once (see the module
+/// documentation). Cheap to clone.
+#[derive(Clone)]
+pub struct BatchLane(Arc<tokio::sync::Semaphore>);
+
+/// A slot of the [`BatchLane`]: held while one batch item is queued and planned.
+pub type BatchSlot = tokio::sync::OwnedSemaphorePermit;
+
+impl BatchLane {
+    /// Waits for a free slot; slots are handed out first come, first served, so concurrent
+    /// batches take turns item by item.
+    pub async fn slot(&self) -> Result<BatchSlot, ExecError> {
+        // The lane is never closed, so this cannot fail; were it closed, refusing is right.
+        self.0
+            .clone()
+            .acquire_owned()
+            .await
+            .map_err(|_| ExecError::Overloaded)
+    }
 }
 
 impl PlanPool {
@@ -247,6 +278,7 @@ impl PlanPool {
             max_scratch_bytes,
             queue_timeout: Duration::MAX,
             workers: workers.max(1),
+            batch_lane: BatchLane(Arc::new(tokio::sync::Semaphore::new(2 * workers.max(1)))),
         }
     }
 
@@ -273,6 +305,11 @@ impl PlanPool {
     /// Number of worker threads.
     pub fn workers(&self) -> usize {
         self.workers
+    }
+
+    /// The lane batch items are queued through.
+    pub fn batch_lane(&self) -> &BatchLane {
+        &self.batch_lane
     }
 
     /// Plans running or queued right now.

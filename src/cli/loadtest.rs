@@ -9,7 +9,12 @@
 //! `--overload` swaps the workload for long corner-to-corner plans on a large map from many
 //! connections, far more than the planning queue admits: the server must shed them with 503
 //! `overloaded` and nothing else, and its peak memory (`VmHWM`) shows it stays bounded.
+//!
+//! `--batch-clients N` adds N connections that keep `POST /plan/batch` busy with the whole
+//! pair pool as one batch during every level ([`batch`]): the single plans' latency then shows
+//! whether batches starve them, and `--connections 0` measures the batches alone.
 
+mod batch;
 mod child;
 mod client;
 mod drive;
@@ -53,8 +58,8 @@ impl Workload {
             (true, false) => LEVELS.to_vec(),
             (true, true) => vec![OVERLOAD_CONNECTIONS],
         };
-        if connections.contains(&0) {
-            return Err("--connections must be at least 1".into());
+        if connections.contains(&0) && args.batch_clients == 0 {
+            return Err("--connections must be at least 1 (0 only with --batch-clients)".into());
         }
         let (map_size, pairs, spread) = if args.overload {
             (OVERLOAD_MAP_SIZE, OVERLOAD_PAIRS, Spread::Corners)
@@ -110,6 +115,7 @@ pub fn run_loadtest(args: &LoadtestArgs) -> Result<bool, String> {
             })
             .collect(),
     );
+    let batch_request = Arc::new(batch::batch_request(addr, &work.options, &map_id, &pairs));
     let memory_before = child.as_ref().map(ServerChild::memory);
     let log_before = child.as_ref().map_or(0, ServerChild::log_bytes);
 
@@ -138,6 +144,16 @@ pub fn run_loadtest(args: &LoadtestArgs) -> Result<bool, String> {
     let mut passed = true;
     for &connections in &work.connections {
         let pid = child.as_ref().map(ServerChild::pid);
+        let batches = (args.batch_clients > 0).then(|| {
+            batch::BatchClients::start(
+                &runtime,
+                addr,
+                &batch_request,
+                args.batch_clients,
+                warmup,
+                duration,
+            )
+        });
         let outcome = drive::run_level(
             &runtime,
             addr,
@@ -150,14 +166,27 @@ pub fn run_loadtest(args: &LoadtestArgs) -> Result<bool, String> {
         if let Some(c) = child.as_mut() {
             c.check_alive()?;
         }
+        let batches = batches.map(|b| b.finish(&runtime));
         let allowed = |key: &str| args.overload && key == "503 overloaded";
         passed &= outcome.io_errors.is_empty()
-            && outcome.ok > 0
-            && outcome.non_2xx.keys().all(|k| allowed(k));
+            && (outcome.ok > 0 || connections == 0)
+            && outcome.non_2xx.keys().all(|k| allowed(k))
+            && batches
+                .as_ref()
+                .is_none_or(|b| b.failures.is_empty() && !b.latencies.is_empty());
         if !args.json {
-            println!("{}", report::row(&outcome));
+            if connections > 0 {
+                println!("{}", report::row(&outcome));
+            }
+            if let Some(b) = &batches {
+                println!("{}", b.row());
+            }
         }
-        levels.push(report::json(&outcome));
+        let mut level = report::json(&outcome);
+        if let Some(b) = &batches {
+            level["batch"] = b.json();
+        }
+        levels.push(level);
     }
 
     let memory_after = child.as_ref().map(ServerChild::memory);

@@ -10,8 +10,8 @@
 use crate::draw::{svg, Picture};
 use crate::grid::{Cell, Grid, SampleMap};
 use crate::search::{
-    plan, AdaptiveFormula, CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind, Plan,
-    Preset, Query, Scratch, Stop, TurnPenalty, Weight,
+    plan, AdaptiveFormula, Change, CornerRule, Heuristic, Meeting, Neighborhood, OpenListKind,
+    PaperMetrics, Plan, Preset, Query, Scratch, Stop, TurnPenalty, Weight,
 };
 use std::fmt::Write;
 use std::path::Path;
@@ -164,11 +164,18 @@ fn slug(name: &str) -> String {
         .replace("a-star", "astar")
 }
 
+/// The paper's Δ: the relative change against the baseline ([`Change`], shared with
+/// `POST /plan/compare`), or "–" against 0.
 fn change(ours: f64, base: f64) -> String {
-    if base == 0.0 {
-        return "–".into();
+    shown(Change::of(ours, base))
+}
+
+/// A [`Change`] as the tables show it: a signed percentage, or "–" against 0.
+fn shown(change: Change) -> String {
+    match change.percent {
+        Some(percent) => format!("{percent:+.1}%"),
+        None => "–".into(),
     }
-    format!("{:+.1}%", (ours / base - 1.0) * 100.0)
 }
 
 /// Runs every experiment and returns the markdown report; writes an SVG per run to `out`.
@@ -230,7 +237,7 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
         );
         let _ = writeln!(report, "| table | method | time µs | Δ time (ours \\| paper) | path cost (ours \\| paper) | Δ cost | traversal (ours \\| paper) | Δ traversal | path nodes (ours \\| paper) | inflections (ours \\| paper) | smoothed length |");
         let _ = writeln!(report, "|---|---|---|---|---|---|---|---|---|---|---|");
-        let mut base: Option<(f64, f64, f64)> = None;
+        let mut base: Option<PaperMetrics> = None;
         for e in &EXPERIMENTS {
             let q = Query {
                 record_expanded: out.is_some(),
@@ -238,12 +245,8 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
             };
             let m = measure(&map.grid, &q, repetitions, &mut scratch)?;
             let (pt, pc, pn, pp, pi) = e.paper[size_index];
-            let ours = (
-                m.median.as_secs_f64() * 1e6,
-                m.plan.cost,
-                m.plan.stats.counts.expanded as f64,
-            );
-            let (bt, bc, bn) = *base.get_or_insert(ours);
+            let ours = PaperMetrics::of(&m.plan, m.median);
+            let delta = ours.against(base.get_or_insert(ours));
             let (tt, tc, tn, _, _) = TRADITIONAL[size_index];
             let _ = writeln!(
                 report,
@@ -254,14 +257,14 @@ pub fn run_paper(out: Option<&Path>, repetitions: usize) -> Result<String, Strin
                 } else {
                     e.name.to_string()
                 },
-                ours.0,
-                change(ours.0, bt),
+                ours.time_us,
+                shown(delta.time_us),
                 change(pt, tt),
-                ours.1,
-                change(ours.1, bc),
+                ours.path_cost,
+                shown(delta.path_cost),
                 change(pc, tc),
                 m.plan.stats.counts.expanded,
-                change(ours.2, bn),
+                shown(delta.expanded_nodes),
                 change(pn as f64, tn as f64),
                 m.plan.path.len(),
                 m.plan.inflection_nodes,

@@ -27,15 +27,19 @@
 //! The drawing is split by what each part owns: `layout` (the cell-to-pixel scale and pixel
 //! sizes), `style` (colours and what is drawn how), `layers` (the map's layers, bottom to
 //! top), `costs` (the cost layer's shading), `band` (the title and legend above the map),
-//! `simplify` (thinning the smoothed curve) and `format` (numbers and text in the SVG).
+//! `simplify` (thinning the smoothed curve) and `format` (numbers and text in the SVG);
+//! `compare` draws several variants' paths over one map, for `POST /plan/compare`.
 
 mod band;
+mod compare;
 mod costs;
 mod format;
 mod layers;
 mod layout;
 mod simplify;
 mod style;
+
+pub use compare::{compare_colour, compare_svg, ComparedPath};
 
 use crate::grid::{Cell, CostLayer, Grid};
 use band::{draw_legend, draw_title, legend_layout, Item};

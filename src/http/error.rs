@@ -117,6 +117,16 @@ pub enum ApiError {
         /// Nav2's `last_reached_index`, for requests with via points.
         last_reached_index: Option<i64>,
     },
+    // Batches (`POST /plan/batch`).
+    /// 413 `batch_too_large`: more items than `--max-batch`.
+    #[error("the batch has {items} items; the limit is {limit} (--max-batch)")]
+    BatchTooLarge {
+        /// Items in the request.
+        items: usize,
+        /// `--max-batch`.
+        limit: usize,
+    },
+
     /// 503 `overloaded`.
     #[error("all planners are busy; retry shortly")]
     Overloaded,
@@ -228,6 +238,7 @@ impl ApiError {
             ApiError::MaskMismatch(_) => (S::UNPROCESSABLE_ENTITY, "mask_mismatch"),
             ApiError::Route { error, .. } => plan_status_and_code(error),
             ApiError::Plan(e) => plan_status_and_code(e),
+            ApiError::BatchTooLarge { .. } => (S::PAYLOAD_TOO_LARGE, "batch_too_large"),
             ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),
             ApiError::ShuttingDown => (S::SERVICE_UNAVAILABLE, "shutting_down"),
             ApiError::Internal(_) => (S::INTERNAL_SERVER_ERROR, "internal"),

@@ -4,7 +4,9 @@
 //! wire types; nothing below this module knows about HTTP.
 
 pub mod auth;
+mod batch;
 mod body;
+mod compare;
 pub mod connection_metrics;
 pub mod cost_request;
 pub mod error;
@@ -18,6 +20,7 @@ pub mod maps;
 pub mod metrics;
 pub mod openapi;
 pub mod plan;
+mod plan_items;
 pub mod plan_request;
 pub mod plan_response;
 pub mod rate_limit;
@@ -160,6 +163,8 @@ pub fn router(state: AppState) -> AppService {
         .merge(maps::router())
         .merge(map_export::router())
         .merge(plan::router())
+        .merge(batch::router())
+        .merge(compare::router())
         .merge(health::router())
         .route("/metrics", get(metrics::metrics))
         .route("/openapi.json", get(serve_openapi))

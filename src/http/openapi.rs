@@ -3,7 +3,9 @@
 //! `openapi/openapi.json` is the committed copy; `tests/openapi.rs` fails when it drifts.
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
-use super::{error, health, limits, map_export, map_forms, maps, metrics, plan, types, world};
+use super::{
+    batch, compare, error, health, limits, map_export, map_forms, maps, metrics, plan, types, world,
+};
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
@@ -21,6 +23,8 @@ use utoipa::{Modify, OpenApi};
         maps::create_map, maps::list_maps, maps::get_map, maps::delete_map,
         map_export::get_map_image, map_export::get_map_yaml,
         plan::create_plan,
+        batch::create_batch,
+        compare::compare_plans,
         health::healthz, health::readyz, metrics::metrics,
     ),
     components(schemas(
@@ -29,6 +33,9 @@ use utoipa::{Modify, OpenApi};
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
         world::RequestPoint, world::Pose, world::WorldPoint, world::SnapJson, plan::LegJson,
+        batch::BatchPlanRequest, batch::BatchPlanResponse, batch::BatchItem, batch::BatchStats,
+        compare::ComparePlansRequest, compare::CompareVariant, compare::ComparePlansResponse,
+        compare::ComparedVariant, compare::CompareDelta, compare::ChangeJson,
     )),
     modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
     tags(

@@ -7,6 +7,7 @@ use super::lookup::stored_map;
 pub use super::plan_request::CreatePlanRequest;
 use super::plan_request::{query_settings, RouteRequest};
 pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
+use super::types::MapJson;
 use super::world::{Geometry, ToWorld};
 use super::AppState;
 use crate::draw::plan_svg_with_costs;
@@ -76,7 +77,21 @@ pub async fn create_plan(
     let received = Instant::now();
     let picture = wants_svg(raw_query.as_deref(), &headers)?;
     let body = read_body(body, state.config.max_body_bytes)?;
-    let mut request: CreatePlanRequest = parse_json(&body)?;
+    let request: CreatePlanRequest = parse_json(&body)?;
+    plan_request(&state, request, None, picture, received).await
+}
+
+/// Everything `/plan` does with a parsed request, up to its answer: `/plan` itself and each
+/// item of `/plan/batch` and variant of `/plan/compare` come through here, so that they answer
+/// exactly alike. `map` is the map a batch located once for all its items (whose requests then
+/// name none); `None` locates the one the request names.
+pub(super) async fn plan_request(
+    state: &AppState,
+    mut request: CreatePlanRequest,
+    map: Option<&Located>,
+    picture: bool,
+    received: Instant,
+) -> Result<Response, ApiError> {
     let costs = CostRequest::try_from(&request)?;
     let mut query = query_settings(&request, &costs)?;
     query.record_expanded = picture;
@@ -89,10 +104,13 @@ pub async fn create_plan(
         Duration::from_millis(state.config.plan_timeout_ms),
     )?;
     let inflate = inflate(&request)?;
-    let located = locate_map(&state, &mut request).await?;
+    let located = match map {
+        Some(map) => map.clone(),
+        None => locate_map(state, &mut request).await?,
+    };
     let geometry = located.geometry();
     let mask = match costs.keepout_mask() {
-        Some(id) => Some(keepout_mask(&state, id, &located).await?),
+        Some(id) => Some(keepout_mask(state, id, &located).await?),
         None => None,
     };
     // Checked either way, so that a robot radius on a map without a frame is always 422.
@@ -107,9 +125,9 @@ pub async fn create_plan(
         costs: costs.variant(&geometry, points.robot_radius, mask)?,
     };
     let route = points.route(query, &geometry)?;
-    let source = located.source(&state, variant)?;
+    let source = located.source(state, variant)?;
     let answer = Answer {
-        state: &state,
+        state,
         timeout,
         picture,
         world: geometry.to_world(points.frame),
@@ -262,7 +280,7 @@ fn json_response(response: &PlanResponse) -> Result<Response, ApiError> {
 }
 
 /// Whether the client asked for a picture.
-fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiError> {
+pub(super) fn wants_svg(raw_query: Option<&str>, headers: &HeaderMap) -> Result<bool, ApiError> {
     let mut format = None;
     for pair in raw_query.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
         format = match pair.split_once('=') {
@@ -294,11 +312,13 @@ fn picture_response(map: &PreparedMap, query: &Query, plan: &Plan) -> Response {
 
 /// The map a request names, before its variant is chosen: the variant depends on the map's
 /// frame (`robot_radius` in metres), and the points are placed with its size and frame.
-enum Located {
+/// Cheap to clone, so that a batch locates its map once for all its items.
+#[derive(Clone)]
+pub(super) enum Located {
     /// A stored map.
     Stored(Arc<StoredMap>),
     /// An inline map, parsed.
-    Inline(PreparedMap),
+    Inline(Arc<PreparedMap>),
 }
 
 /// The map the request names — a stored map or its inline one (parsed on the blocking
@@ -307,14 +327,25 @@ async fn locate_map(
     state: &AppState,
     request: &mut CreatePlanRequest,
 ) -> Result<Located, ApiError> {
-    match (request.map_id.take(), request.map.take()) {
+    locate(state, request.map_id.take(), request.map.take()).await
+}
+
+/// [`locate_map`] for a map named by id or given inline: exactly one of them.
+pub(super) async fn locate(
+    state: &AppState,
+    map_id: Option<String>,
+    map: Option<MapJson>,
+) -> Result<Located, ApiError> {
+    match (map_id, map) {
         (Some(id), None) => Ok(Located::Stored(stored_map(state, id).await?)),
         (None, Some(map)) => {
             // Inline maps are parsed for one request and dropped: a smaller limit of their own.
             let mut limits = state.limits();
             limits.max_cells = limits.max_cells.min(state.config.max_inline_cells);
             let data = run_blocking(move || map.into_map(&limits).map(|(data, _)| data));
-            Ok(Located::Inline(PreparedMap::plain_data(data.await??)))
+            Ok(Located::Inline(Arc::new(PreparedMap::plain_data(
+                data.await??,
+            ))))
         }
         _ => Err(ApiError::InvalidRequest(
             "give exactly one of `map_id` or `map`".into(),
@@ -323,7 +354,7 @@ async fn locate_map(
 }
 
 impl Located {
-    fn prepared(&self) -> &PreparedMap {
+    pub(super) fn prepared(&self) -> &PreparedMap {
         match self {
             Located::Stored(map) => &map.prepared,
             Located::Inline(map) => map,
@@ -357,7 +388,7 @@ impl Located {
                 },
             },
             Located::Inline(map) => match variant.normalised_for(&map) {
-                variant if variant.is_base() => Ok(MapSource::Ready(Arc::new(map))),
+                variant if variant.is_base() => Ok(MapSource::Ready(map)),
                 variant => Ok(MapSource::Build(Box::new(move |stop| {
                     variant.build_until(&map, stop).map(Arc::new)
                 }))),

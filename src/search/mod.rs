@@ -21,6 +21,7 @@ mod moves;
 mod moves16;
 mod open_list;
 mod options;
+mod paper_metrics;
 mod prepared;
 mod preset;
 mod query;
@@ -43,6 +44,7 @@ pub use options::{
     turn_penalty_for_angle, AdaptiveFormula, CornerRule, Meeting, Named, OpenListKind, Smoothing,
     TurnPenalty, UnknownName, Weight,
 };
+pub use paper_metrics::{Change, PaperDelta, PaperMetrics};
 pub use prepared::{MapView, PreparedMap};
 pub use preset::Preset;
 pub use query::{
