@@ -13,8 +13,11 @@ use gridplan::config::ServeConfig;
 use serde_json::{json, Value};
 use std::time::Duration;
 
+/// A cell as `(x, y)`.
+type Xy = (i64, i64);
+
 /// A random 30 × 20 map, its free cells in reading order, and a blocked cell.
-fn maze() -> (Vec<String>, Vec<(i64, i64)>, (i64, i64)) {
+fn maze() -> (Vec<String>, Vec<Xy>, Xy) {
     let rows = random_rows(30, 20, 25, 11);
     let cells: Vec<(i64, i64)> = (0..20).flat_map(|y| (0..30).map(move |x| (x, y))).collect();
     let free_cells: Vec<_> = cells

@@ -9,7 +9,7 @@
 use super::body::{parse_json, read_body};
 use super::error::{ApiError, ErrorBody};
 use super::plan::{locate, wants_svg, PlanResponse};
-use super::plan_items::{answer_all, json_answer, merged, refuse_batch_keys, write_json};
+use super::plan_items::{answer_all, json_answer, merged, refuse_batch_keys, write_json, PlanBody};
 use super::types::{MapJson, Point};
 use super::world::RequestPoint;
 use super::AppState;
@@ -233,7 +233,7 @@ pub async fn compare_plans(
 /// comparison checked (400).
 fn variant_requests(
     request: &ComparePlansRequest,
-) -> Result<(Vec<String>, Vec<Map<String, Value>>), ApiError> {
+) -> Result<(Vec<String>, Vec<PlanBody>), ApiError> {
     let count = request.variants.len();
     if !(MIN_VARIANTS..=MAX_VARIANTS).contains(&count) {
         return Err(ApiError::InvalidRequest(format!(

@@ -20,6 +20,9 @@ use std::time::Instant;
 use tokio::task::JoinSet;
 use tracing::Instrument;
 
+/// A `/plan` request body as a JSON object, before it is parsed.
+pub(super) type PlanBody = Map<String, Value>;
+
 /// Keys the batch or comparison sets once for all its requests, which an item may not set.
 pub(super) const BATCH_LEVEL_KEYS: [&str; 2] = ["map_id", "map"];
 
@@ -69,7 +72,7 @@ pub(super) fn refuse_batch_keys(object: &Map<String, Value>, what: &str) -> Resu
 pub(super) async fn answer_all(
     state: &AppState,
     map: &Located,
-    requests: Vec<Map<String, Value>>,
+    requests: Vec<PlanBody>,
     received: Instant,
 ) -> Result<Vec<ItemAnswer>, ApiError> {
     let lane = state.pool.batch_lane().clone();
@@ -115,7 +118,7 @@ fn record(
 async fn answer_one(
     state: &AppState,
     map: &Located,
-    request: Map<String, Value>,
+    request: PlanBody,
     received: Instant,
 ) -> Result<ItemAnswer, ApiError> {
     // Through bytes and `parse_json`, so that a malformed item gets `/plan`'s own message.
