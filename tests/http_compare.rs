@@ -303,3 +303,38 @@ async fn comparison_level_problems_are_single_errors() {
     let path = path_cells(&answer["variants"][1]["plan"]["path"]);
     check_path(&demo(), &path, (0, 0), (4, 2), 4).expect("a legal 4-neighbour path");
 }
+
+/// The README's comparison picture (the paper's traditional A*, A*, JPS and the improved A*
+/// on `maps/random-50x50.map`, corner to corner) is what the service draws today: regenerate
+/// it with `UPDATE_PICTURES=1 cargo test --test http_compare readme_picture`.
+#[tokio::test]
+async fn readme_picture_is_current() {
+    let api = Api::default_config();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("maps/random-50x50.map")).unwrap();
+    let id = api.post_text("/maps", text).await.ok(201)["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let body = json!({"map_id": id, "start": point((0, 0)), "goal": point((49, 49)), "variants": [
+        {"name": "traditional A*", "options": {"heuristic": "manhattan", "corner_rule": "paper",
+            "open_list": "list"}},
+        {"name": "astar"},
+        {"name": "jps", "options": {"algorithm": "jps"}},
+        {"name": "improved_astar", "options": {"algorithm": "improved_astar"}},
+    ]});
+    let svg = api
+        .post_json("/plan/compare?format=svg", &body)
+        .await
+        .ok_text(200);
+    let path = root.join("tests/pictures/compare_random_50x50.svg");
+    if std::env::var_os("UPDATE_PICTURES").is_some() {
+        std::fs::write(&path, &svg).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == svg,
+        "compare_random_50x50.svg differs from what the service draws; regenerate it (see this \
+         test's doc)"
+    );
+}

@@ -23,9 +23,11 @@ const PALETTE: [&str; 16] = [
     PATH, "#377eb8", "#4daf4a", "#984ea3", "#ff7f00", "#a65628", "#f781bf", "#999999", "#1b9e77",
     "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#17becf",
 ];
-/// Widest (first) and narrowest (last) path, in pixels.
-const WIDEST_PX: f64 = 7.0;
+/// Narrowest (last) path, the most a path is wider than the next, and the widest any path
+/// gets, in pixels: with few variants each shows as a 1.25 px edge on both sides of the next.
 const NARROWEST_PX: f64 = 2.0;
+const MAX_STEP_PX: f64 = 2.5;
+const WIDEST_PX: f64 = 12.0;
 /// Opacity of each path, so that crossings show both colours.
 const PATH_OPACITY: f64 = 0.85;
 /// Pixels between legend entries.
@@ -117,12 +119,12 @@ pub fn compare_svg(grid: &Grid, ends: Option<(Cell, Cell)>, paths: &[ComparedPat
     out
 }
 
-/// Width of the `i`th of `n` paths, in pixels: from [`WIDEST_PX`] down to [`NARROWEST_PX`].
+/// Width of the `i`th of `n` paths, in pixels: down in equal steps to [`NARROWEST_PX`] for
+/// the last, the first at most [`WIDEST_PX`].
 fn width_px(i: usize, n: usize) -> f64 {
-    if n <= 1 {
-        return WIDEST_PX;
-    }
-    WIDEST_PX - (WIDEST_PX - NARROWEST_PX) * i as f64 / (n - 1) as f64
+    let steps = n.saturating_sub(1).max(1) as f64;
+    let step = MAX_STEP_PX.min((WIDEST_PX - NARROWEST_PX) / steps);
+    NARROWEST_PX + step * n.saturating_sub(1 + i) as f64
 }
 
 fn draw_path(out: &mut String, i: usize, n: usize, path: &[Cell], px: f64) {
