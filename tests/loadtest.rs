@@ -131,3 +131,31 @@ fn a_running_server_can_be_loaded_by_url() {
     let _ = stop.send(());
     runtime.block_on(server).unwrap().unwrap();
 }
+
+#[test]
+fn batch_clients_run_beside_the_single_plans_and_alone() {
+    let (report, status) = loadtest(&[
+        "--connections",
+        "0,2",
+        "--batch-clients",
+        "1",
+        "--duration",
+        "0.3",
+        "--pairs",
+        "50",
+    ]);
+    assert!(status.success(), "{report}");
+    assert_eq!(report["passed"], true);
+    let levels = report["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 2);
+    assert_eq!(levels[0]["requests"], 0, "no single plans at 0 connections");
+    assert!(levels[1]["requests"].as_u64() > Some(0), "{}", levels[1]);
+    for level in levels {
+        let batch = &level["batch"];
+        let batches = batch["batches"].as_u64().unwrap();
+        assert!(batches > 0, "{level}");
+        // Every item of every batch planned: the pool is 50 pairs with a path.
+        assert_eq!(batch["plans"].as_u64(), Some(50 * batches), "{level}");
+        assert!(batch["failures"].as_object().unwrap().is_empty(), "{level}");
+    }
+}
