@@ -4,7 +4,9 @@
 //! wire types; nothing below this module knows about HTTP.
 
 pub mod auth;
+mod batch;
 mod body;
+mod compare;
 pub mod connection_metrics;
 pub mod cost_request;
 pub mod error;
@@ -19,6 +21,7 @@ pub mod metrics;
 pub mod motion_request;
 pub mod openapi;
 pub mod plan;
+mod plan_items;
 pub mod plan_request;
 pub mod plan_response;
 pub mod rate_limit;
@@ -161,6 +164,8 @@ pub fn router(state: AppState) -> AppService {
         .merge(maps::router())
         .merge(map_export::router())
         .merge(plan::router())
+        .merge(batch::router())
+        .merge(compare::router())
         .merge(health::router())
         .route("/metrics", get(metrics::metrics))
         .route("/openapi.json", get(serve_openapi))

@@ -4,7 +4,8 @@
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
 use super::{
-    error, health, limits, map_export, map_forms, maps, metrics, motion_request, plan, types, world,
+    batch, compare, error, health, limits, map_export, map_forms, maps, metrics, motion_request,
+    plan, types, world,
 };
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
@@ -23,6 +24,8 @@ use utoipa::{Modify, OpenApi};
         maps::create_map, maps::list_maps, maps::get_map, maps::delete_map,
         map_export::get_map_image, map_export::get_map_yaml,
         plan::create_plan,
+        batch::create_batch,
+        compare::compare_plans,
         health::healthz, health::readyz, metrics::metrics,
     ),
     components(schemas(
@@ -32,6 +35,9 @@ use utoipa::{Modify, OpenApi};
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
         world::RequestPoint, world::Pose, world::WorldPoint, world::SnapJson, plan::LegJson,
         motion_request::MotionJson, motion_request::SpeedMaskJson, motion_request::ItineraryPoint,
+        batch::BatchPlanRequest, batch::BatchPlanResponse, batch::BatchItem, batch::BatchStats,
+        compare::ComparePlansRequest, compare::CompareVariant, compare::ComparePlansResponse,
+        compare::ComparedVariant, compare::CompareDelta, compare::ChangeJson,
     )),
     modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
     tags(
