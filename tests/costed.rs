@@ -409,8 +409,9 @@ fn one_scratch_serves_uniform_and_costed_queries_on_growing_maps() {
     assert_eq!(costed.path, fresh.path);
 }
 
-/// A worker that only plans on cost layers holds the stamps and the `f64` array, not the exact
-/// costs of the uniform planners: within the 12 bytes a cell of `tests/memory.rs`.
+/// A worker that only plans on cost layers holds its 8-byte labels (generation, `g` and parent
+/// in one word), not the stamps and exact costs of the uniform planners: within the 12 bytes a
+/// cell of `tests/memory.rs`.
 #[test]
 fn a_costed_only_scratch_holds_its_own_array_and_not_the_exact_one() {
     let grid = Grid::from_fn(200, 200, |x, y| (x * 7 + y * 3) % 13 != 0);
@@ -422,12 +423,12 @@ fn a_costed_only_scratch_holds_its_own_array_and_not_the_exact_one() {
     plan(view, &query, &mut scratch, &Stop::never()).unwrap();
     let padded = grid.padded_len();
     let held = scratch.memory_bytes();
-    assert_eq!(COSTED_BYTES_PER_CELL, 10);
+    assert_eq!(COSTED_BYTES_PER_CELL, 8);
     assert!(held >= COSTED_BYTES_PER_CELL * padded, "{held}");
     assert!(held < 12 * padded, "{held} bytes for {padded} padded cells");
-    // A uniform query on the same scratch adds the exact array.
+    // A uniform query on the same scratch adds the stamps and the exact array.
     plan(&grid, &query, &mut scratch, &Stop::never()).unwrap();
-    assert!(scratch.memory_bytes() >= (COSTED_BYTES_PER_CELL + 8) * padded);
+    assert!(scratch.memory_bytes() >= (COSTED_BYTES_PER_CELL + 10) * padded);
 }
 
 /// A prepared map carries its layer to the planner; without one nothing is weighed.

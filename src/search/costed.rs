@@ -8,14 +8,17 @@
 //! cell at or above `lethal_cost`), so the loop is the fast A*'s with one byte load and one table
 //! lookup more per move: the layer is indexed from the padded coordinates the loop already has.
 //!
-//! # Why `f64` costs give the least-cost path, and to what precision
+//! # Why rounded costs give the least-cost path, and to what precision
 //!
-//! The `g` values are `f64`, but not arbitrary ones. Per query the search picks a power of two
-//! `q = 2^-k` and rounds every move weight (a 256-entry table per move length) and every
-//! heuristic value to a multiple of `q`; `k` is the largest for which `2^53 · q` still bounds
-//! every `f` the search can form (`cells · max weight + max h`: no path has more moves than the
-//! map has cells). Sums of multiples of `q` up to `2^53 · q` are exact in `f64`, so from there
-//! on the arithmetic is exact, as with [`Cost`](super::Cost) on uniform grids:
+//! Per query the search picks a power of two `q = 2^-k` and rounds every move weight (a
+//! 256-entry table per move length) and every heuristic value to a multiple of `q`; `k` is the
+//! largest for which `2^53 · q` still bounds every `f` the search can form (`cells · max weight
+//! + max h`: no path has more moves than the map has cells). The search then counts in quanta:
+//! `g`, `h` and `f` are whole numbers below `2^53` (`u64`), so the arithmetic is exact, as
+//! with [`Cost`](super::Cost) on uniform grids, and each `g` fits the 53 bits that a cell's
+//! one-word label keeps for it ([`labels`]: one memory access per neighbour, not two). Counted
+//! as `f64` multiples of `q` the same sums would be exact too, and order the same way (the open
+//! list's order, ties included, is the same either way):
 //!
 //! - A* (and Dijkstra, its zero-heuristic case) then runs exactly on the rounded weights `w̃`.
 //!   The rounded octile heuristic is the exact open-grid distance under the rounded straight
@@ -42,6 +45,8 @@
 //! The general planner (`general.rs`, for 16 neighbours, bidirectional search and the paper's
 //! elements) sums unrounded `f64` weights instead: a sum of `N` positive terms is within
 //! `N · 2^-53` relative of its true value, so its optimal modes are optimal to that precision.
+
+pub(crate) mod labels;
 
 use super::astar::{Counts, Outcome};
 use super::moves::{Direction, MoveTable};
@@ -106,14 +111,17 @@ pub(crate) fn path_costs(path: &[Cell], layer: &CostLayer, multiplier: f64) -> (
     )
 }
 
-/// The rounding grid of one search: weights and estimates are multiples of `1 / scale`.
+/// The rounding grid of one search: weights and estimates are multiples of `1 / scale`, and
+/// the search counts them in quanta, as integers.
 #[derive(Clone, Copy)]
 struct Quantum {
     scale: f64,
 }
 
 impl Quantum {
-    /// The finest power-of-two grid on which every `f` of a search on `grid` stays exact.
+    /// The finest power-of-two grid on which every `f` of a search on `grid` stays exact (in
+    /// `f64`: below `2^53` quanta, which is also what a [`CostedLabels`](labels::CostedLabels)
+    /// word holds).
     fn for_search(grid: &Grid, multiplier: f64) -> Self {
         let cells = grid.width() as f64 * grid.height() as f64;
         let longest = (grid.width() as f64 + grid.height() as f64) * SQRT_2;
@@ -126,33 +134,42 @@ impl Quantum {
         }
     }
 
+    /// `value` in whole quanta, to the nearest.
     #[inline(always)]
-    fn round(self, value: f64) -> f64 {
-        (value * self.scale).round() / self.scale
+    fn quanta(self, value: f64) -> u64 {
+        (value * self.scale).round() as u64
     }
 
-    /// The table of rounded move weights for a move of `length`, by the cost entered.
-    fn weights(self, length: f64, multiplier: f64) -> [f64; 256] {
-        std::array::from_fn(|c| self.round(length * factor(multiplier, c as u8)))
+    /// A count of quanta as the `f64` it stands for (exact below `2^53`).
+    #[inline(always)]
+    fn value(self, quanta: u64) -> f64 {
+        quanta as f64 / self.scale
+    }
+
+    /// The table of rounded move weights, in quanta, for a move of `length`, by the cost
+    /// entered.
+    fn weights(self, length: f64, multiplier: f64) -> [u64; 256] {
+        std::array::from_fn(|c| self.quanta(length * factor(multiplier, c as u8)))
     }
 }
 
-/// The heuristic `h` for a remaining offset `(dx, dy)` on the rounding grid, with `diagonal`
-/// the rounded √2.
+/// The heuristic `h` for a remaining offset `(dx, dy)` in quanta, with `one` and `diagonal`
+/// the rounded 1 and √2 in quanta.
 #[inline(always)]
-fn estimate(heuristic: Heuristic, quantum: Quantum, diagonal: f64, dx: u32, dy: u32) -> f64 {
+fn estimate(heuristic: Heuristic, quantum: Quantum, diagonal: u64, dx: u32, dy: u32) -> u64 {
+    let one = quantum.scale as u64;
     match heuristic {
         Heuristic::Octile => {
             let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
-            f64::from(hi - lo) + f64::from(lo) * diagonal
+            u64::from(hi - lo) * one + u64::from(lo) * diagonal
         }
-        Heuristic::Manhattan => f64::from(dx) + f64::from(dy),
-        Heuristic::Chebyshev => f64::from(dx.max(dy)),
+        Heuristic::Manhattan => u64::from(dx + dy) * one,
+        Heuristic::Chebyshev => u64::from(dx.max(dy)) * one,
         Heuristic::Euclidean => {
             let e = f64::from(dx).hypot(f64::from(dy));
-            (e * quantum.scale).floor() / quantum.scale
+            (e * quantum.scale).floor() as u64
         }
-        Heuristic::Zero => 0.0,
+        Heuristic::Zero => 0,
     }
 }
 
@@ -163,8 +180,8 @@ fn estimate(heuristic: Heuristic, quantum: Quantum, diagonal: f64, dx: u32, dy: 
 /// module documentation states; with `weight` ≠ 1 it is weighted A* (f = g + w·h), valid but
 /// not guaranteed least-cost. Dijkstra is `Heuristic::Zero`.
 ///
-/// Complexity: O(n log n) for n generated nodes, memory in `scratch` (its stamps and its `f64`
-/// array, 10 bytes per padded cell).
+/// Complexity: O(n log n) for n generated nodes, memory in `scratch` (its labels, 8 bytes per
+/// padded cell).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn astar(
     grid: &Grid,
@@ -188,7 +205,7 @@ pub(crate) fn astar(
         quantum.weights(1.0, multiplier),
         quantum.weights(SQRT_2, multiplier),
     ];
-    let diagonal = quantum.round(SQRT_2);
+    let diagonal = quantum.quanta(SQRT_2);
     let search = Search {
         grid,
         layer,
@@ -197,7 +214,9 @@ pub(crate) fn astar(
         start,
         goal,
     };
-    // One copy of the loop per heuristic, so the estimate inlines into it, as in `astar`.
+    // One copy of the loop per heuristic, so the estimate inlines into it, as in `astar`. The
+    // key is `f` in quanta; weighted A*'s `g + w·h` is no multiple of `q`, so it keys on the
+    // bits of the `f64` sum instead (they order as its values do).
     macro_rules! run {
         ($h:expr) => {
             if weight == 1.0 {
@@ -206,7 +225,8 @@ pub(crate) fn astar(
                 })
             } else {
                 search.run(scratch, stop, counts, |g, dx, dy| {
-                    g + weight * estimate($h, quantum, diagonal, dx, dy)
+                    let h = quantum.value(estimate($h, quantum, diagonal, dx, dy));
+                    (quantum.value(g) + weight * h).to_bits()
                 })
             }
         };
@@ -225,51 +245,54 @@ struct Search<'a> {
     grid: &'a Grid,
     layer: &'a CostLayer,
     moves: &'a MoveTable,
-    /// Rounded move weights by cost entered: straight moves, then diagonal ones.
-    weights: &'a [[f64; 256]; 2],
+    /// Rounded move weights in quanta by cost entered: straight moves, then diagonal ones.
+    weights: &'a [[u64; 256]; 2],
     start: Cell,
     goal: Cell,
 }
 
 impl Search<'_> {
-    /// The search loop, generic over `f(g, dx, dy)`.
+    /// The search loop, generic over the open-list key `key(g, dx, dy)`, `g` in quanta.
     #[inline(always)]
     fn run(
         &self,
         scratch: &mut Scratch,
         stop: &Stop,
         counts: &mut Counts,
-        f_of: impl Fn(f64, u32, u32) -> f64,
+        key_of: impl Fn(u64, u32, u32) -> u64,
     ) -> Outcome {
         let (grid, moves) = (self.grid, self.moves);
-        scratch.begin_weighted(grid.padded_len());
+        scratch.begin_costed(grid.padded_len());
         let stride = grid.stride();
         let width = self.layer.width() as usize;
         let costs = self.layer.costs();
         let start_index = grid.padded_index(self.start);
         let goal_index = grid.padded_index(self.goal);
         let (goal_x, goal_y) = (self.goal.x as usize + 1, self.goal.y as usize + 1);
-        let f_at = |g: f64, x: usize, y: usize| {
-            f_of(g, x.abs_diff(goal_x) as u32, y.abs_diff(goal_y) as u32)
+        let key_at = |g: u64, x: usize, y: usize| {
+            key_of(g, x.abs_diff(goal_x) as u32, y.abs_diff(goal_y) as u32)
         };
         let deltas = Direction::ALL.map(|d| (d.dx() as isize, d.dy() as isize));
         // Layer-index offset of each direction: the layer is unpadded, `width` to a row.
         let layer_offsets =
             Direction::ALL.map(|d| d.dy() as isize * width as isize + d.dx() as isize);
 
-        scratch.reach_weighted(start_index, 0.0, 0);
+        let labels = &mut scratch.costed;
+        let open = &mut scratch.open;
+        labels.open(start_index, labels.open_word(0), 0);
         let (sx, sy) = (self.start.x as usize + 1, self.start.y as usize + 1);
-        scratch.open.push(f_at(0.0, sx, sy), start_index as u32);
+        open.push_key(key_at(0, sx, sy), start_index as u32);
         counts.generated += 1;
 
         loop {
-            let Some(Entry { cell, .. }) = scratch.open.pop() else {
+            let Some(Entry { cell, .. }) = open.pop() else {
                 return Outcome::Exhausted;
             };
             let cell = cell as usize;
-            if scratch.is_closed(cell) {
-                continue; // a stale duplicate of a cell already expanded at lower cost
-            }
+            // `None`: a stale duplicate of a cell already expanded at lower cost.
+            let Some(g) = labels.open_g(cell) else {
+                continue;
+            };
             if cell == goal_index {
                 let buffer = std::mem::take(&mut scratch.path);
                 return Outcome::Found(reconstruct(
@@ -281,7 +304,7 @@ impl Search<'_> {
                     buffer,
                 ));
             }
-            scratch.close(cell);
+            labels.close(cell);
             counts.expanded += 1;
             if counts.expanded % Stop::CHECK_EVERY == 1 {
                 if let Some(reason) = stop.check() {
@@ -289,7 +312,6 @@ impl Search<'_> {
                 }
             }
 
-            let g = scratch.weighted(cell);
             let (x, y) = (cell % stride, cell / stride);
             // The padded coordinates are one more than the map's.
             let here = ((y - 1) * width + (x - 1)) as isize;
@@ -300,19 +322,18 @@ impl Search<'_> {
                 let next = (cell as isize + moves.offsets[d]) as usize;
                 let entered = costs[(here + layer_offsets[d]) as usize];
                 let next_g = g + self.weights[d >> 2][entered as usize];
-                if scratch.is_seen(next)
-                    && (scratch.is_closed(next) || next_g >= scratch.weighted(next))
-                {
+                let word = labels.open_word(next_g);
+                if labels.no_better(next, word) {
                     continue;
                 }
-                scratch.reach_weighted(next, next_g, d as u32);
+                labels.open(next, word, d);
                 let (dx, dy) = deltas[d];
-                let next_f = f_at(
+                let next_key = key_at(
                     next_g,
                     (x as isize + dx) as usize,
                     (y as isize + dy) as usize,
                 );
-                scratch.open.push(next_f, next as u32);
+                open.push_key(next_key, next as u32);
                 counts.generated += 1;
             }
         }
@@ -332,7 +353,7 @@ fn reconstruct(
     path.push(grid.cell_at(goal));
     let mut cell = goal;
     while cell != start {
-        let d = scratch.direction(cell) as usize;
+        let d = scratch.costed.direction(cell);
         cell = (cell as isize - moves.offsets[d]) as usize;
         path.push(grid.cell_at(cell));
     }
@@ -362,8 +383,8 @@ mod tests {
         for m in [0.0, 1e-3, 2.0, 1000.0] {
             let q = Quantum::for_search(&grid, m);
             let (straight, diagonal) = (q.weights(1.0, m), q.weights(SQRT_2, m));
-            assert_eq!(straight[0], 1.0);
-            assert_eq!(diagonal[0], q.round(SQRT_2));
+            assert_eq!(straight[0], q.scale as u64);
+            assert_eq!(diagonal[0], q.quanta(SQRT_2));
             assert!(straight.windows(2).all(|w| w[0] <= w[1]));
             assert!(diagonal.windows(2).all(|w| w[0] <= w[1]));
         }

@@ -114,11 +114,19 @@ impl OpenList {
     pub fn push(&mut self, f: f64, cell: u32) {
         debug_assert!(f >= 0.0);
         let key = f.to_bits().max(self.last);
-        self.push_key(bucket_of(key, self.last), key, cell);
+        self.push_to(bucket_of(key, self.last), key, cell);
+    }
+
+    /// Adds a cell with an integer key: the cost-aware A* keys on `f` counted in quanta, which
+    /// orders as the `f64` values would. One search uses one kind of key only.
+    #[inline(always)]
+    pub fn push_key(&mut self, key: u64, cell: u32) {
+        let key = key.max(self.last);
+        self.push_to(bucket_of(key, self.last), key, cell);
     }
 
     #[inline(always)]
-    fn push_key(&mut self, bucket: usize, key: u64, cell: u32) {
+    fn push_to(&mut self, bucket: usize, key: u64, cell: u32) {
         if self.top[bucket].len == CHUNK as u32 {
             let chunk = self.take_chunk();
             self.next[chunk as usize] = self.top[bucket].chunk;
@@ -239,7 +247,7 @@ impl OpenList {
             let base = chunk as usize * CHUNK;
             for slot in base..base + len_of(chunk) {
                 let (key, cell) = self.entries[slot];
-                self.push_key(bucket_of(key, min), key, cell);
+                self.push_to(bucket_of(key, min), key, cell);
             }
             // Read to the end: only now may the chunk be reused.
             let after = self.next[chunk as usize];

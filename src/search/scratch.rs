@@ -9,12 +9,14 @@
 //! 10 bytes per cell, which leaves room for the open list within the 12 bytes per cell a worker
 //! may use (the README's memory figures).
 //!
-//! The cost-aware A* ([`costed`](super::costed)) keeps its `g` values as `f64` in an array of
-//! its own, beside the same stamps, allocated the first time a worker plans on a cost layer; it
-//! never touches the exact [`Cost`] array, so a worker that only plans on cost layers holds
-//! [`COSTED_BYTES_PER_CELL`], also 10 bytes per cell, and one that does both holds 18.
+//! The cost-aware A* ([`costed`](super::costed)) keeps everything it knows about a cell in one
+//! 8-byte [`CostedLabels`] word of an array of its own, allocated the first time a worker plans
+//! on a cost layer; it touches neither the stamps nor the exact [`Cost`] array, so a worker that
+//! only plans on cost layers holds [`COSTED_BYTES_PER_CELL`], 8 bytes per cell, and one that
+//! does both holds 18.
 
 use super::cost::Cost;
+use super::costed::labels::CostedLabels;
 use super::general::GeneralScratch;
 use super::open_list::OpenList;
 use super::theta_star::ThetaScratch;
@@ -28,8 +30,9 @@ const MAX_GENERATION: u16 = u16::MAX >> GENERATION_SHIFT;
 /// Bytes of per-cell search memory: a 2-byte stamp and an 8-byte [`Cost`].
 pub const BYTES_PER_CELL: usize = std::mem::size_of::<u16>() + std::mem::size_of::<Cost>();
 
-/// Bytes of per-cell search memory of the cost-aware A*: the 2-byte stamp and an 8-byte `f64`.
-pub const COSTED_BYTES_PER_CELL: usize = std::mem::size_of::<u16>() + std::mem::size_of::<f64>();
+/// Bytes of per-cell search memory of the cost-aware A*: one 8-byte word holding the
+/// generation, `g` and the parent direction ([`CostedLabels`]).
+pub const COSTED_BYTES_PER_CELL: usize = CostedLabels::BYTES_PER_CELL;
 
 /// Reusable memory for one search at a time; keep one per worker thread.
 #[derive(Debug, Default)]
@@ -37,8 +40,11 @@ pub struct Scratch {
     generation: u16,
     stamps: Vec<u16>,
     costs: Vec<Cost>,
-    /// The cost-aware A*'s `g` values; empty until it first runs.
-    weighted: Vec<f64>,
+    /// The cost-aware A*'s labels; empty until it first runs.
+    pub(crate) costed: CostedLabels,
+    /// Whether the last search was the cost-aware A* (whose closed cells are in `costed`, not
+    /// in the stamps), for [`was_closed`](Self::was_closed).
+    last_costed: bool,
     pub(crate) open: OpenList,
     /// The path buffer a fast planner writes into; [`plan_into`](super::plan_into) swaps it
     /// with the caller's, so neither side allocates once both have grown.
@@ -58,21 +64,7 @@ impl Scratch {
         if self.costs.len() < padded_len {
             self.costs.resize(padded_len, Cost::ZERO);
         }
-        self.begin_stamps(padded_len);
-    }
-
-    /// [`begin`](Self::begin) for the cost-aware A*: the same stamps, and the `f64` array for
-    /// its `g` values instead of the exact costs (which it leaves unallocated).
-    pub(crate) fn begin_weighted(&mut self, padded_len: usize) {
-        if self.weighted.len() < padded_len {
-            self.weighted.resize(padded_len, 0.0);
-        }
-        self.begin_stamps(padded_len);
-    }
-
-    /// Grows the stamps and starts a new generation. Each planner sizes its own cost array
-    /// first, by that array's own length: the stamps may have grown for the other planner.
-    fn begin_stamps(&mut self, padded_len: usize) {
+        self.last_costed = false;
         if self.stamps.len() < padded_len {
             self.stamps.resize(padded_len, 0);
         }
@@ -84,12 +76,20 @@ impl Scratch {
         self.open.clear();
     }
 
+    /// [`begin`](Self::begin) for the cost-aware A*: a new generation of its labels (which it
+    /// alone uses) and an empty open list; the stamps and the exact costs stay unallocated.
+    pub(crate) fn begin_costed(&mut self, padded_len: usize) {
+        self.last_costed = true;
+        self.costed.begin(padded_len);
+        self.open.clear();
+    }
+
     /// Bytes held by the per-cell arrays, the open list and the path buffer (not by the paper
     /// planner's separate memory).
     pub fn memory_bytes(&self) -> usize {
         self.stamps.capacity() * std::mem::size_of::<u16>()
             + self.costs.capacity() * std::mem::size_of::<Cost>()
-            + self.weighted.capacity() * std::mem::size_of::<f64>()
+            + self.costed.memory_bytes()
             + self.open.memory_bytes()
             + self.path.capacity() * std::mem::size_of::<Cell>()
     }
@@ -126,6 +126,9 @@ impl Scratch {
     /// [`is_closed`](Self::is_closed) that answers `false` past the arrays, for readers after
     /// the search ([`Reached`](super::Reached)).
     pub(crate) fn was_closed(&self, cell: usize) -> bool {
+        if self.last_costed {
+            return self.costed.was_closed(cell);
+        }
         cell < self.stamps.len() && self.is_closed(cell)
     }
 
@@ -147,20 +150,6 @@ impl Scratch {
         debug_assert!(direction <= u32::from(DIRECTION_MASK));
         self.stamps[cell] = self.generation << GENERATION_SHIFT | direction as u16;
         self.costs[cell] = cost;
-    }
-
-    /// The best weighted cost found so far to a seen cell (cost-aware A* only).
-    #[inline(always)]
-    pub(crate) fn weighted(&self, cell: usize) -> f64 {
-        self.weighted[cell]
-    }
-
-    /// [`reach`](Self::reach) with a weighted cost (cost-aware A* only).
-    #[inline(always)]
-    pub(crate) fn reach_weighted(&mut self, cell: usize, g: f64, direction: u32) {
-        debug_assert!(direction <= u32::from(DIRECTION_MASK));
-        self.stamps[cell] = self.generation << GENERATION_SHIFT | direction as u16;
-        self.weighted[cell] = g;
     }
 
     /// Marks a reached cell as expanded.
