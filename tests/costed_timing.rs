@@ -49,16 +49,24 @@ fn costed_variant() -> Variant {
     }
 }
 
-/// One plan: its time, or `None` when there is no path.
+/// The time this thread has spent on a CPU (`/proc/thread-self/schedstat`, Linux): on a
+/// loaded machine it is much closer to what a plan takes alone than the wall clock is.
+fn cpu_time() -> Duration {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    let nanos = stat.split_whitespace().next().and_then(|n| n.parse().ok());
+    Duration::from_nanos(nanos.unwrap_or(0))
+}
+
+/// One plan: its wall-clock and CPU time, or `None` when there is no path.
 fn run(
     map: &PreparedMap,
     query: &Query,
     scratch: &mut Scratch,
     plan: &mut Plan,
-) -> Option<Duration> {
-    let began = Instant::now();
+) -> Option<(Duration, Duration)> {
+    let (began, cpu) = (Instant::now(), cpu_time());
     match plan_into(map, query, scratch, &Stop::never(), plan) {
-        Ok(()) => Some(began.elapsed()),
+        Ok(()) => Some((began.elapsed(), cpu_time() - cpu)),
         Err(PlanError::NoPath(_)) => None,
         Err(e) => panic!("{query:?}: {e}"),
     }
@@ -105,14 +113,16 @@ fn costed_astar_timing() {
     );
     let (start, goal) = warehouse::corners(width, height);
     let corner = Query::new(start, goal);
-    let times: Vec<Duration> = (0..CORNER_RUNS)
+    let (times, cpu): (Vec<Duration>, Vec<Duration>) = (0..CORNER_RUNS)
         .map(|_| run(&site, &corner, &mut scratch, &mut plan).expect("the corners are connected"))
-        .collect();
+        .unzip();
     let objective = plan.weighted_cost.unwrap_or(plan.cost);
     writeln!(objectives, "{objective:.12}").unwrap();
     println!(
-        "corner to corner: median {:.1} ms (runs {:?} ms), expanded {}, generated {}, objective {objective:.6}",
+        "corner to corner: median {:.1} ms, CPU median {:.1} ms (wall runs {:?} ms), expanded {}, \
+         generated {}, objective {objective:.6}",
         ms(median(times.clone())),
+        ms(median(cpu)),
         times.iter().map(|&t| ms(t).round()).collect::<Vec<_>>(),
         plan.stats.counts.expanded,
         plan.stats.counts.generated,
@@ -124,14 +134,16 @@ fn costed_astar_timing() {
     let layer = robot.costs().unwrap();
     let (w, h) = (robot.grid().width(), robot.grid().height());
     let pairs = nav2_pairs::draw(w, h, 0.05, |c| layer.cost(c), PAIRS);
-    let (mut times, mut expanded) = (Vec::new(), Vec::new());
+    let (mut times, mut cpu, mut expanded) = (Vec::new(), Vec::new(), Vec::new());
     for (s, g) in pairs {
         let query = Query::new(s, g);
-        let runs: Option<Vec<Duration>> = (0..PAIR_RUNS)
+        let runs: Option<Vec<(Duration, Duration)>> = (0..PAIR_RUNS)
             .map(|_| run(&robot, &query, &mut scratch, &mut plan))
             .collect();
         let Some(runs) = runs else { continue };
-        times.push(median(runs));
+        let (wall, on_cpu): (Vec<Duration>, Vec<Duration>) = runs.into_iter().unzip();
+        times.push(median(wall));
+        cpu.push(median(on_cpu));
         expanded.push(plan.stats.counts.expanded);
         writeln!(
             objectives,
@@ -142,11 +154,16 @@ fn costed_astar_timing() {
     }
     let pairs = times.len();
     times.sort();
+    cpu.sort();
     expanded.sort();
+    let p95 = (pairs * 95).div_ceil(100) - 1;
     println!(
-        "100by100_10, {pairs} Nav2 pairs: median {:.2} ms, p95 {:.2} ms, expanded median {}, total {}",
+        "100by100_10, {pairs} Nav2 pairs: median {:.2} ms, p95 {:.2} ms, CPU median {:.2} ms, \
+         CPU p95 {:.2} ms, expanded median {}, total {}",
         ms(times[pairs / 2]),
-        ms(times[(pairs * 95).div_ceil(100) - 1]),
+        ms(times[p95]),
+        ms(cpu[pairs / 2]),
+        ms(cpu[p95]),
         expanded[pairs / 2],
         expanded.iter().sum::<u64>(),
     );
