@@ -12,13 +12,13 @@
 //!
 //! Per query the search picks a power of two `q = 2^-k` and rounds every move weight (a
 //! 256-entry table per move length) and every heuristic value to a multiple of `q`; `k` is the
-//! largest for which `2^53 · q` still bounds every `f` the search can form (`cells · max weight
-//! + max h`: no path has more moves than the map has cells). The search then counts in quanta:
-//! `g`, `h` and `f` are whole numbers below `2^53` (`u64`), so the arithmetic is exact, as
-//! with [`Cost`](super::Cost) on uniform grids, and each `g` fits the 53 bits that a cell's
-//! one-word label keeps for it ([`labels`]: one memory access per neighbour, not two). Counted
-//! as `f64` multiples of `q` the same sums would be exact too, and order the same way (the open
-//! list's order, ties included, is the same either way):
+//! largest for which `2^53 · q` still bounds every `f` the search can form (the cells times
+//! the largest weight, plus the largest `h`: no path has more moves than the map has cells).
+//! The search then counts in quanta: `g`, `h` and `f` are whole numbers below `2^53` (`u64`),
+//! so the arithmetic is exact, as with [`Cost`](super::Cost) on uniform grids, and each `g`
+//! fits the 53 bits that a cell's one-word label keeps for it ([`labels`]: one memory access
+//! per neighbour, not two). Counted as `f64` multiples of `q` the same sums would be exact too,
+//! and order the same way (the open list's order, ties included, is the same either way):
 //!
 //! - A* (and Dijkstra, its zero-heuristic case) then runs exactly on the rounded weights `w̃`.
 //!   The rounded octile heuristic is the exact open-grid distance under the rounded straight
