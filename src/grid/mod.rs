@@ -8,6 +8,7 @@
 //! *padded index* is `(y + 1) * stride + (x + 1)` with `stride = width + 2`; planners work on
 //! padded indices throughout.
 
+mod chebyshev;
 mod cost_build;
 mod cost_layer;
 mod distance;
@@ -22,6 +23,7 @@ mod nav2_yaml;
 mod parse;
 mod ros_grid;
 
+pub use chebyshev::ChebyshevClearance;
 pub use cost_layer::{CostLayer, CostLayerError, CostSpec, Inflation};
 pub use distance::DistanceField;
 pub use frame::{Frame, FrameError, Origin};

@@ -4,8 +4,8 @@
 use super::astar::Counts;
 use super::stop::Stop;
 use super::theta_star::{theta_star, ThetaOutcome, ThetaParams};
+use super::MapView;
 use super::{stopped, AnyAngle, Found, PlanError, Query, Scratch, SearchStats};
-use crate::grid::{CostLayer, Grid};
 use std::time::Instant;
 
 /// The largest Theta* weight: far beyond any useful trade-off, and a bound that keeps costs far
@@ -27,17 +27,19 @@ impl ThetaParams {
 
 /// Runs `theta_star` for `query` (validated, endpoints free and on the map).
 pub(super) fn run(
-    grid: &Grid,
-    costs: Option<&CostLayer>,
+    map: MapView<'_>,
     query: &Query,
     scratch: &mut Scratch,
     stop: &Stop,
     started: Instant,
 ) -> Result<Found, PlanError> {
     let mut counts = Counts::default();
+    // Built on the map's first query, inside this one's search time: that is when it is paid.
+    let clearance = map.chebyshev();
     let outcome = theta_star(
-        grid,
-        costs,
+        map.grid,
+        map.costs,
+        clearance,
         &query.theta,
         query.start,
         query.goal,

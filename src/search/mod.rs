@@ -223,7 +223,7 @@ fn plan_view(
             ..Found::default()
         }
     } else if query.algorithm == Algorithm::ThetaStar {
-        any_angle::run(grid, map.costs, query, scratch, stop, started)?
+        any_angle::run(map, query, scratch, stop, started)?
     } else if query.algorithm == Algorithm::Jps {
         let moves = MoveTable::new(grid, query.neighborhood);
         let mut counts = Counts::default();

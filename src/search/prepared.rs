@@ -3,12 +3,14 @@
 //! The grid stays the plain occupancy model; everything a planner precomputes per map lives
 //! here instead, so that the map model imports nothing of the planners and a new derived
 //! artefact (a cost layer, a distance transform) has one obvious home. Today that is the
-//! [`JumpTable`] of [`jps`](super::Algorithm::Jps) and the [`CostLayer`] that the cost-aware
-//! planners weigh moves by.
+//! [`JumpTable`] of [`jps`](super::Algorithm::Jps), the [`CostLayer`] that the cost-aware
+//! planners weigh moves by, and the [`ChebyshevClearance`] that `theta_star` builds on its
+//! first query of the map.
 
 use super::jump_table::JumpTable;
-use crate::grid::{CellSet, CostLayer, Frame, GradedCells, Grid, MapData, MapParts};
-use std::sync::Arc;
+use crate::grid::{CellSet, ChebyshevClearance, CostLayer, Frame, GradedCells, Grid};
+use crate::grid::{MapData, MapParts};
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 /// A map ready for planning: the grid and its derived artefacts.
@@ -31,6 +33,9 @@ pub struct PreparedMap {
     /// The cost layer this variant plans on, when it has one: `grid` then already blocks every
     /// cell the layer makes impassable, so the planners read the layer for weights only.
     costs: Option<Arc<CostLayer>>,
+    /// `theta_star`'s line-of-sight field for `grid` and `costs`, built by the first
+    /// `theta_star` query (about 10 ms at 2000 × 2000), never for a map that sees none.
+    chebyshev: OnceLock<ChebyshevClearance>,
 }
 
 impl PreparedMap {
@@ -48,6 +53,7 @@ impl PreparedMap {
             unknown: None,
             graded: None,
             costs: None,
+            chebyshev: OnceLock::new(),
         }
     }
 
@@ -87,6 +93,7 @@ impl PreparedMap {
             unknown: self.unknown.clone(),
             graded: self.graded.clone(),
             costs: self.costs.clone(),
+            chebyshev: self.chebyshev.clone(),
         })
     }
 
@@ -109,6 +116,7 @@ impl PreparedMap {
             unknown: None,
             graded: None,
             costs: None,
+            chebyshev: OnceLock::new(),
         }
     }
 
@@ -143,6 +151,7 @@ impl PreparedMap {
     /// from the grid alone.
     pub fn with_costs(mut self, costs: Option<Arc<CostLayer>>) -> Self {
         self.costs = costs;
+        self.chebyshev = OnceLock::new();
         self
     }
 
@@ -195,7 +204,9 @@ impl PreparedMap {
 
     /// Bytes held: the grid, its layers and every artefact, for a cache's memory budget. A
     /// variant counts the layers it shares with its base map again: an overestimate, which is
-    /// the safe side of a budget.
+    /// the safe side of a budget. The `theta_star` field (one byte a cell) is counted whether
+    /// or not a query has built it yet, so that the figure a cache added is the one it takes
+    /// away.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>() - std::mem::size_of::<Grid>()
             + self.grid.memory_bytes()
@@ -203,6 +214,7 @@ impl PreparedMap {
             + self.unknown.as_ref().map_or(0, |u| u.memory_bytes())
             + self.graded.as_ref().map_or(0, |g| g.memory_bytes())
             + self.costs.as_ref().map_or(0, |c| c.memory_bytes())
+            + ChebyshevClearance::memory_bytes_for(&self.grid)
     }
 }
 
@@ -216,6 +228,7 @@ pub struct MapView<'a> {
     pub(super) grid: &'a Grid,
     pub(super) jump_table: Option<&'a JumpTable>,
     pub(super) costs: Option<&'a CostLayer>,
+    chebyshev: Option<&'a OnceLock<ChebyshevClearance>>,
 }
 
 impl<'a> MapView<'a> {
@@ -227,6 +240,7 @@ impl<'a> MapView<'a> {
             grid,
             jump_table: None,
             costs: Some(costs),
+            chebyshev: None,
         }
     }
 
@@ -239,6 +253,14 @@ impl<'a> MapView<'a> {
     pub fn costs(&self) -> Option<&'a CostLayer> {
         self.costs
     }
+
+    /// The map's `theta_star` field, built now if this is the map's first `theta_star` query;
+    /// `None` for a bare grid, which has nowhere to keep it (the search then walks every cell).
+    pub(super) fn chebyshev(&self) -> Option<&'a ChebyshevClearance> {
+        let (grid, costs) = (self.grid, self.costs);
+        self.chebyshev
+            .map(|lock| lock.get_or_init(|| ChebyshevClearance::build(grid, costs)))
+    }
 }
 
 impl<'a> From<&'a Grid> for MapView<'a> {
@@ -247,6 +269,7 @@ impl<'a> From<&'a Grid> for MapView<'a> {
             grid,
             jump_table: None,
             costs: None,
+            chebyshev: None,
         }
     }
 }
@@ -257,6 +280,7 @@ impl<'a> From<&'a PreparedMap> for MapView<'a> {
             grid: &map.grid,
             jump_table: map.jump_table.as_ref(),
             costs: map.costs.as_deref(),
+            chebyshev: Some(&map.chebyshev),
         }
     }
 }
@@ -264,6 +288,35 @@ impl<'a> From<&'a PreparedMap> for MapView<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::Cell;
+    use crate::search::{plan, Algorithm, Query, Scratch, Stop};
+
+    #[test]
+    fn only_a_theta_star_query_builds_the_chebyshev_field() {
+        let map = PreparedMap::new(Grid::from_fn(32, 32, |x, y| (x * 7 + y * 3) % 11 != 0));
+        let bytes = map.memory_bytes();
+        let query = Query::new(Cell::new(1, 1), Cell::new(30, 28));
+        let mut scratch = Scratch::default();
+        for algorithm in [Algorithm::AStar, Algorithm::Jps, Algorithm::Dijkstra] {
+            let query = Query {
+                algorithm,
+                ..query.clone()
+            };
+            assert!(plan(&map, &query, &mut scratch, &Stop::never()).is_ok());
+        }
+        assert!(map.chebyshev.get().is_none());
+        let query = Query {
+            algorithm: Algorithm::ThetaStar,
+            ..query
+        };
+        assert!(plan(&map, &query, &mut scratch, &Stop::never()).is_ok());
+        assert!(map.chebyshev.get().is_some_and(|c| !c.counts_costs()));
+        assert_eq!(map.memory_bytes(), bytes, "counted before it was built");
+        // A new cost layer needs a new field.
+        let layer = Arc::new(CostLayer::from_costs(32, 32, vec![0; 32 * 32]).unwrap());
+        let costed = map.with_jump_table().unwrap_or(map).with_costs(Some(layer));
+        assert!(costed.chebyshev.get().is_none());
+    }
 
     #[test]
     fn new_builds_the_jump_table_and_counts_it() {

@@ -10,7 +10,7 @@
 //! continuous segment between the two centres never enters a blocked cell: between two column
 //! centres a line of slope at most 1 stays in the 2 × 2 block the step and its corners span.
 
-use crate::grid::{CostLayer, Grid};
+use crate::grid::{ChebyshevClearance, CostLayer, Grid};
 
 /// A cell seen by the walk: its padded index (for the bitset) and its row-major index (for the
 /// cost layer), with its padded coordinates (only differences of them are used).
@@ -183,4 +183,137 @@ pub(super) fn segment_units<T: Traversal>(
 ) -> Option<u64> {
     let mut units = 0u64;
     walk(grid, from, to, |u| units += traversal.units(u)).then_some(units)
+}
+
+/// [`segment_units`], with the walk jumping across plain free space by the map's
+/// [`ChebyshevClearance`]: the same `Option<units>` for every segment, in far fewer steps where
+/// the segment runs clear of obstacles and graded cells.
+///
+/// # Why a jump gives the cell walk's answer
+/// Every step of the walk advances the major axis (the longer of `dx`, `dy`) by one, so the
+/// walk is `L = max(dx, dy)` steps and after `n` of them it has made `minor(n)` steps on the
+/// other axis (see [`Bresenham::minor`], derived from the error term). The `j` steps from the
+/// cell `c` visit cells, and check corner cells, within Chebyshev distance `j` of `c`; with
+/// `j ≤ clearance(c) − 1` all of them are free and cost what a free cell costs, so the walk
+/// would find no obstacle there and add `j · units(0)`, which is what the jump adds. Where the
+/// clearance is 1 or 0 (next to or on a bad cell) the walk takes one ordinary step. The units
+/// are an integer sum, so the order they are added in does not matter.
+#[inline(always)]
+pub(super) fn segment_units_skipping<T: Traversal>(
+    grid: &Grid,
+    clearance: &ChebyshevClearance,
+    traversal: &T,
+    from: Point,
+    to: Point,
+) -> Option<u64> {
+    let line = Bresenham::new(grid, from, to);
+    let mut units = 0u64;
+    // Major steps taken; the position, cost-layer index and error term after them.
+    let mut n = 0;
+    let (mut p, mut u, mut e) = line.after(0);
+    while n < line.len {
+        let room = isize::from(clearance.at(p as usize)) - 1;
+        if room > 0 {
+            let jump = room.min(line.len - n);
+            units += traversal.least_units(jump as u64);
+            n += jump;
+            (p, u, e) = line.after(n);
+            continue;
+        }
+        // One step of [`walk`], verbatim.
+        if !grid.is_free_padded(p as usize) {
+            return None;
+        }
+        units += traversal.units(u as usize);
+        let e2 = 2 * e;
+        if e2 > -line.dy && e2 <= line.dx {
+            if !grid.is_free_padded((p + line.step_x) as usize)
+                || !grid.is_free_padded((p + line.step_y) as usize)
+            {
+                return None;
+            }
+            p += line.step_x + line.step_y;
+            u += line.unpadded_x + line.unpadded_y;
+            e += line.dx - line.dy;
+        } else if e2 > -line.dy {
+            p += line.step_x;
+            u += line.unpadded_x;
+            e -= line.dy;
+        } else {
+            p += line.step_y;
+            u += line.unpadded_y;
+            e += line.dx;
+        }
+        n += 1;
+    }
+    Some(units)
+}
+
+/// The walk of one segment in closed form: where [`walk`] is after any number of steps.
+pub(super) struct Bresenham {
+    dx: isize,
+    dy: isize,
+    /// Steps of the walk: `max(dx, dy)`.
+    pub len: isize,
+    step_x: isize,
+    step_y: isize,
+    unpadded_x: isize,
+    unpadded_y: isize,
+    from_padded: isize,
+    from_unpadded: isize,
+}
+
+impl Bresenham {
+    #[inline(always)]
+    pub fn new(grid: &Grid, from: Point, to: Point) -> Self {
+        let stride = grid.stride() as isize;
+        let width = grid.width() as isize;
+        let dx = (to.x - from.x).abs();
+        let dy = (to.y - from.y).abs();
+        let sx: isize = if from.x < to.x { 1 } else { -1 };
+        let sy: isize = if from.y < to.y { 1 } else { -1 };
+        Self {
+            dx,
+            dy,
+            len: dx.max(dy),
+            step_x: sx,
+            step_y: sy * stride,
+            unpadded_x: sx,
+            unpadded_y: sy * width,
+            from_padded: from.padded as isize,
+            from_unpadded: from.unpadded(width as usize) as isize,
+        }
+    }
+
+    /// Minor-axis steps among the first `n` steps.
+    ///
+    /// Derivation, with `e` the walk's error term (initially `dx − dy`) and `e2 = 2e`. If
+    /// `dx ≥ dy`: `e2` stays in the window `(dx − 2dy, 3dx − 2dy]` (it starts there, and a
+    /// diagonal step from `e2 ≤ dx` or an x step from `e2 > dx` lands there again), so
+    /// `e2 > −dy` always holds and every step moves x, moving y too exactly when `e2 ≤ dx`.
+    /// After `n` steps with `m` of them diagonal, `e = dx − dy − n·dy + m·dx`, and the window,
+    /// `dx` wide in `e`, admits exactly one `m`: `m = ⌊(2n·dy + dx) / 2dx⌋`. If `dy > dx`: the
+    /// window is `(2dx − 3dy, 2dx − dy]`, so `e2 ≤ dx` always holds, every step moves y and
+    /// moves x too exactly when `e2 > −dy`; `e = dx − dy + n·dx − m·dy` gives
+    /// `m = ⌈(2n·dx − dy) / 2dy⌉ = ⌊(2n·dx + dy − 1) / 2dy⌋` (the numerator is never negative).
+    #[inline(always)]
+    fn minor(&self, n: isize) -> isize {
+        if self.dx >= self.dy {
+            (2 * n * self.dy + self.dx) / (2 * self.dx)
+        } else {
+            (2 * n * self.dx + self.dy - 1) / (2 * self.dy)
+        }
+    }
+
+    /// The padded index, the cost-layer index and the error term after `n` steps.
+    #[inline(always)]
+    pub fn after(&self, n: isize) -> (isize, isize, isize) {
+        let m = if n == 0 { 0 } else { self.minor(n) };
+        let (xs, ys) = if self.dx >= self.dy { (n, m) } else { (m, n) };
+        (
+            self.from_padded + xs * self.step_x + ys * self.step_y,
+            self.from_unpadded + xs * self.unpadded_x + ys * self.unpadded_y,
+            self.dx - self.dy - xs * self.dy + ys * self.dx,
+        )
+    }
 }

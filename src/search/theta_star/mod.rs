@@ -31,6 +31,8 @@
 mod line_of_sight;
 mod scratch;
 #[cfg(test)]
+mod skip_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod timing;
@@ -40,8 +42,9 @@ pub use scratch::ThetaScratch;
 use super::astar::Counts;
 use super::moves::{MoveTable, Neighborhood};
 use super::stop::{Stop, StopReason};
-use crate::grid::{Cell, CostLayer, Grid};
-use line_of_sight::{segment_units, walk, Geometric, Nav2Costs, Point, Traversal};
+use crate::grid::{Cell, ChebyshevClearance, CostLayer, Grid};
+use line_of_sight::Traversal;
+use line_of_sight::{segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point};
 use scratch::Open;
 
 /// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
@@ -103,6 +106,8 @@ pub(crate) enum ThetaOutcome {
 ///
 /// - `costs`: Nav2-scale costs of the same map (width and height must equal the grid's); `None`
 ///   plans geometrically.
+/// - `clearance`: the map's [`ChebyshevClearance`] (built from `grid` and `costs`), with which
+///   line of sight jumps across free space; `None` walks every cell, with the same result.
 /// - `params`: Nav2's weights; all finite and non-negative, `w_euc_cost` positive.
 /// - `scratch`: reused memory; keep one per thread.
 /// - `stop`: polled every [`Stop::CHECK_EVERY`] expansions.
@@ -113,6 +118,7 @@ pub(crate) enum ThetaOutcome {
 pub(crate) fn theta_star(
     grid: &Grid,
     costs: Option<&CostLayer>,
+    clearance: Option<&ChebyshevClearance>,
     params: &ThetaParams,
     start: Cell,
     goal: Cell,
@@ -128,8 +134,12 @@ pub(crate) fn theta_star(
             length: 0.0,
         });
     }
+    // A field of another shape, or one blind to costs on a cost layer, would skip cells the
+    // walk must read: walk every cell instead (the entry points pass the map's own field).
+    let clearance = clearance.filter(|c| c.fits(grid) && c.counts_costs() == costs.is_some());
     let search = Search {
         grid,
+        clearance,
         params,
         stride: grid.stride(),
         width: grid.width() as usize,
@@ -153,6 +163,7 @@ pub(crate) fn theta_star(
 /// One query's fixed inputs.
 struct Search<'a> {
     grid: &'a Grid,
+    clearance: Option<&'a ChebyshevClearance>,
     params: &'a ThetaParams,
     stride: usize,
     width: usize,
@@ -162,6 +173,15 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
+    /// The traversal units of the segment `from` → `to`, or `None` without line of sight.
+    #[inline(always)]
+    fn sight<T: Traversal>(&self, traversal: &T, from: Point, to: Point) -> Option<u64> {
+        match self.clearance {
+            Some(clearance) => segment_units_skipping(self.grid, clearance, traversal, from, to),
+            None => segment_units(self.grid, traversal, from, to),
+        }
+    }
+
     /// The cost of the segment `from` → `to` whose traversal units are known.
     #[inline(always)]
     fn segment<T: Traversal>(&self, traversal: &T, from: Point, to: Point, units: u64) -> f64 {
@@ -300,7 +320,7 @@ impl Search<'_> {
         let assumed = scratch.parent(cell);
         let mut best = (f64::INFINITY, assumed);
         let parent = Point::at(assumed, self.stride);
-        if let Some(units) = segment_units(self.grid, traversal, here, parent) {
+        if let Some(units) = self.sight(traversal, here, parent) {
             best.0 = scratch.g(assumed) + self.segment(traversal, parent, here, units);
             if best.0 <= key {
                 return best;
@@ -375,7 +395,7 @@ impl Search<'_> {
     /// Greedy, one pass: at most three line-of-sight walks per corner.
     fn pull_strings<T: Traversal>(&self, traversal: &T, corners: Vec<Point>) -> Vec<Point> {
         let cost = |child: Point, parent: Point| {
-            segment_units(self.grid, traversal, child, parent)
+            self.sight(traversal, child, parent)
                 .map(|units| self.segment(traversal, parent, child, units))
         };
         let mut kept: Vec<Point> = Vec::with_capacity(corners.len());

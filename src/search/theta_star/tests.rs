@@ -35,7 +35,9 @@ impl Rng {
     }
 }
 
-fn search(
+/// The search with every cell walked, checked to answer exactly as the search that jumps by
+/// the map's [`ChebyshevClearance`] (same outcome, same counts).
+pub(super) fn search(
     grid: &Grid,
     costs: Option<&CostLayer>,
     params: &ThetaParams,
@@ -43,17 +45,28 @@ fn search(
     goal: Cell,
     stop: &Stop,
 ) -> ThetaOutcome {
-    let mut counts = Counts::default();
-    theta_star(
-        grid,
-        costs,
-        params,
-        start,
-        goal,
-        &mut ThetaScratch::default(),
-        stop,
-        &mut counts,
-    )
+    let field = ChebyshevClearance::build(grid, costs);
+    let [(walked, walked_counts), (jumped, jumped_counts)] = [None, Some(&field)].map(|field| {
+        let mut counts = Counts::default();
+        let outcome = theta_star(
+            grid,
+            costs,
+            field,
+            params,
+            start,
+            goal,
+            &mut ThetaScratch::default(),
+            stop,
+            &mut counts,
+        );
+        (outcome, counts)
+    });
+    assert_eq!(
+        walked, jumped,
+        "{start:?} -> {goal:?}: the jumps change the path"
+    );
+    assert_eq!(walked_counts, jumped_counts);
+    walked
 }
 
 fn found(grid: &Grid, costs: Option<&CostLayer>, start: Cell, goal: Cell) -> ThetaFound {
@@ -334,6 +347,7 @@ fn a_reused_scratch_answers_like_a_fresh_one() {
         let params = ThetaParams::default();
         let reused = theta_star(
             &grid,
+            None,
             None,
             &params,
             start,

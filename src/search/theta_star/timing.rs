@@ -1,12 +1,17 @@
 //! Figures, not assertions: Theta* on Nav2's 2000 × 2000 planner-benchmark map, with no cost
-//! layer and with a synthetic inflation layer, on pairs drawn the way Nav2's
-//! `tools/planner_benchmarking/metrics.py` draws them. Run in release:
-//! `cargo test --release --lib theta_star::timing -- --ignored --nocapture`.
+//! layer, with a synthetic inflation layer, and with the real layer the costmaps bench plans on
+//! (inflation 0.55 m, k = 3.0, inscribed radius 0, cells below 253 free), on pairs drawn the
+//! way Nav2's `tools/planner_benchmarking/metrics.py` draws them. Each case ends with a digest
+//! of every path (waypoints, cost and length bits) and the total expansions, so that a change
+//! that must keep the results can be checked against the figures of the commit before it. Run
+//! in release: `cargo test --release --lib theta_star::timing -- --ignored --nocapture`.
 
 use super::tests::Rng;
 use super::*;
-use crate::grid::{load_nav2, parse_map_yaml, MapLimits};
+use crate::grid::{load_nav2, parse_map_yaml, CostSpec, Inflation, MapLimits, MapParts};
 use crate::search::{plan, Query, Scratch};
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 use std::time::{Duration, Instant};
 
 const MAP: &str = "../shared/robot-maps/100by100_10";
@@ -77,6 +82,26 @@ fn inflated(grid: &Grid) -> (Grid, CostLayer) {
     )
 }
 
+/// The costmaps bench's layer (`tests/benches/costmaps.rs`): Nav2's inflation at 0.55 m,
+/// k = 3.0, a point robot; the grid frees the cells below 253 as the service's costed variant
+/// does.
+fn bench_layer(map: MapParts<'_>) -> (Grid, CostLayer) {
+    let spec = CostSpec {
+        inflation: Some(Inflation {
+            inflation_radius: 0.55,
+            cost_scaling_factor: 3.0,
+            inscribed_radius: 0.0,
+        }),
+        ..Default::default()
+    };
+    let layer = CostLayer::build(map, &spec, || false).unwrap().unwrap();
+    let w = layer.width() as usize;
+    let grid = Grid::from_fn(layer.width(), layer.height(), |x, y| {
+        layer.costs()[y as usize * w + x as usize] < CostLayer::INSCRIBED
+    });
+    (grid, layer)
+}
+
 /// 100 pairs as Nav2's benchmark draws them: cost below 210, at least 100 cells from the
 /// border, more than 3 m apart (fixed seed).
 fn pairs(grid: &Grid, layer: &CostLayer) -> Vec<(Cell, Cell)> {
@@ -120,6 +145,56 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
+/// One map, one line-of-sight walk, and the pairs planned on it.
+struct Case<'a> {
+    grid: &'a Grid,
+    costs: Option<&'a CostLayer>,
+    clearance: Option<&'a ChebyshevClearance>,
+    pairs: &'a [(Cell, Cell)],
+}
+
+impl Case<'_> {
+    /// Plans every pair, then prints the figures and the digest of the paths.
+    fn run(&self, label: &str, scratch: &mut ThetaScratch) {
+        let (mut times, mut expanded, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
+        let mut digest = DefaultHasher::new();
+        for &(start, goal) in self.pairs {
+            let mut counts = Counts::default();
+            let began = Instant::now();
+            let outcome = theta_star(
+                self.grid,
+                self.costs,
+                self.clearance,
+                &ThetaParams::default(),
+                start,
+                goal,
+                scratch,
+                &Stop::never(),
+                &mut counts,
+            );
+            times.push(ms(began.elapsed()));
+            expanded.push(counts.expanded as f64);
+            match outcome {
+                ThetaOutcome::Found(found) => {
+                    lengths.push(found.length);
+                    found.waypoints.hash(&mut digest);
+                    found.cells.hash(&mut digest);
+                    found.cost.to_bits().hash(&mut digest);
+                    found.length.to_bits().hash(&mut digest);
+                }
+                other => panic!("{start:?} -> {goal:?}: {other:?}"),
+            }
+        }
+        let total: f64 = expanded.iter().sum();
+        report(label, times, expanded, lengths);
+        println!(
+            "{:<34} paths digest {:016x}, {total} expansions in all",
+            "",
+            digest.finish()
+        );
+    }
+}
+
 #[test]
 #[ignore = "timing figures on a 2000 × 2000 map; run in release with --nocapture"]
 fn theta_star_on_nav2s_benchmark_map() {
@@ -139,34 +214,41 @@ fn theta_star_on_nav2s_benchmark_map() {
         ms(built.elapsed())
     );
     let pairs = pairs(&grid, &layer);
+    let (bench_grid, bench_costs) = bench_layer(map.parts());
+    let bench_pairs = self::pairs(&bench_grid, &bench_costs);
     let mut scratch = ThetaScratch::default();
-    let params = ThetaParams::default();
-    for (label, grid, costs) in [
-        ("theta_star, no cost layer", raw, None),
-        ("theta_star, inflated layer", &grid, Some(&layer)),
+    for (label, grid, costs, pairs) in [
+        ("no cost layer", raw, None, &pairs),
+        ("inflated layer", &grid, Some(&layer), &pairs),
+        (
+            "bench's layer",
+            &bench_grid,
+            Some(&bench_costs),
+            &bench_pairs,
+        ),
     ] {
-        let (mut times, mut expanded, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
-        for &(start, goal) in &pairs {
-            let mut counts = Counts::default();
-            let began = Instant::now();
-            let outcome = theta_star(
+        let mut builds: Vec<f64> = (0..5)
+            .map(|_| {
+                let began = Instant::now();
+                std::hint::black_box(ChebyshevClearance::build(grid, costs));
+                ms(began.elapsed())
+            })
+            .collect();
+        builds.sort_by(f64::total_cmp);
+        println!(
+            "theta_star, {label}: Chebyshev field built in {:.1} ms (median of 5)",
+            builds[2]
+        );
+        let clearance = ChebyshevClearance::build(grid, costs);
+        for (walk, clearance) in [("cell walk", None), ("jumps", Some(&clearance))] {
+            let case = Case {
                 grid,
                 costs,
-                &params,
-                start,
-                goal,
-                &mut scratch,
-                &Stop::never(),
-                &mut counts,
-            );
-            times.push(ms(began.elapsed()));
-            expanded.push(counts.expanded as f64);
-            match outcome {
-                ThetaOutcome::Found(found) => lengths.push(found.length),
-                other => panic!("{start:?} -> {goal:?}: {other:?}"),
-            }
+                clearance,
+                pairs,
+            };
+            case.run(&format!("  {walk}"), &mut scratch);
         }
-        report(label, times, expanded, lengths);
     }
     // The geometric 8-neighbour A* on the same pairs, for scale.
     let mut astar_scratch = Scratch::default();
