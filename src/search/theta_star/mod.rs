@@ -19,6 +19,18 @@
 //! through graded cells can be dearer than assumed, so on free space this never happens).
 //! Expanded cells are never reopened.
 //!
+//! # Line of sight by jumps
+//! The walks are most of the work (one per popped cell, a few hundred cells long on a robot
+//! map, nearly all clear). On a [`PreparedMap`](crate::search::PreparedMap) they jump across
+//! plain free space by the map's [`ChebyshevClearance`], which says how many cells around each
+//! cell are free and, on a cost layer, of cost 0: a walk from a cell `c` may take
+//! `clearance(c) − 1` steps at once, adding a free cell's traversal units per step, and gets
+//! exactly the cell walk's answer (see `line_of_sight::segment_units_skipping`; the tests
+//! compare the two on random segments and whole searches). The field is built by the map's
+//! first `theta_star` query and kept with the map: one byte a cell, a pass over the map that
+//! query pays (10–25 ms on the 2000 × 2000 `100by100_10`, measured with the timing harness
+//! on a loaded 2-core machine). A bare [`Grid`] has nowhere to keep it and walks every cell.
+//!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
 //! (Nav2's neighbour generation, `theta_star.cpp` lines 116–126, cuts corners; its line of sight does
