@@ -41,6 +41,7 @@
 //! never longer than the 8-neighbour path of the same search, and in practice much shorter.
 
 mod line_of_sight;
+mod open_heap;
 mod scratch;
 #[cfg(test)]
 mod skip_tests;

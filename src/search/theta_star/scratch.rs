@@ -5,8 +5,8 @@
 //! all three of a cell together (a parent's cost and position for every lazy candidate), so one
 //! cache line per cell beats three arrays.
 
+use super::open_heap::OpenHeap;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// Bit set when the cell has been expanded.
 const CLOSED: u32 = 1;
@@ -48,12 +48,15 @@ impl PartialOrd for Open {
 
 impl Ord for Open {
     /// "Greater" pops first from the max-heap: the smaller `f`, and among equal `f` the larger
-    /// `g` (the node that went furthest, which in open space is the one on the straight line).
+    /// `g` (the node that went furthest, which in open space is the one on the straight line),
+    /// and among those the smaller cell, so that the order is total and no heap's internals
+    /// can choose between entries.
     fn cmp(&self, other: &Self) -> Ordering {
         other
             .f
             .total_cmp(&self.f)
             .then_with(|| self.g.total_cmp(&other.g))
+            .then_with(|| other.cell.cmp(&self.cell))
     }
 }
 
@@ -62,7 +65,7 @@ impl Ord for Open {
 pub struct ThetaScratch {
     generation: u32,
     nodes: Vec<Node>,
-    pub(super) open: BinaryHeap<Open>,
+    pub(super) open: OpenHeap,
 }
 
 impl ThetaScratch {
@@ -146,7 +149,7 @@ mod tests {
 
     #[test]
     fn open_list_pops_smallest_f_then_largest_g() {
-        let mut heap = BinaryHeap::new();
+        let mut heap = OpenHeap::default();
         for (f, g, cell) in [(2.0, 1.0, 1), (1.0, 0.5, 2), (1.0, 0.9, 3), (3.0, 0.0, 4)] {
             heap.push(Open { f, g, cell });
         }
