@@ -56,8 +56,8 @@ impl ChebyshevClearance {
     /// The field of `grid`, with the cells of nonzero cost in `costs` bad too (the layer must
     /// have the grid's size).
     ///
-    /// Time O(width · height): about 10 ms for 2000 × 2000 (see `theta_star`'s timing
-    /// harness); memory one byte a padded cell.
+    /// Time O(width · height): 13–25 ms for 2000 × 2000 on the shared 2-core development
+    /// machine under load (`theta_star`'s timing harness); memory one byte a padded cell.
     pub fn build(grid: &Grid, costs: Option<&CostLayer>) -> Self {
         let (width, height) = (grid.width() as usize, grid.height() as usize);
         if let Some(layer) = costs {

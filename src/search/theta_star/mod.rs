@@ -28,8 +28,8 @@
 //! exactly the cell walk's answer (see `line_of_sight::segment_units_skipping`; the tests
 //! compare the two on random segments and whole searches). The field is built by the map's
 //! first `theta_star` query and kept with the map: one byte a cell, a pass over the map that
-//! query pays (10–25 ms on the 2000 × 2000 `100by100_10`, measured with the timing harness
-//! on a loaded 2-core machine). A bare [`Grid`] has nowhere to keep it and walks every cell.
+//! query pays (13–25 ms on the 2000 × 2000 `100by100_10`, measured with the timing harness
+//! on the shared 2-core machine under load). A bare [`Grid`] has nowhere to keep it and walks every cell.
 //!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
