@@ -34,8 +34,10 @@ pub struct PreparedMap {
     /// cell the layer makes impassable, so the planners read the layer for weights only.
     costs: Option<Arc<CostLayer>>,
     /// `theta_star`'s line-of-sight field for `grid` and `costs`, built by the first
-    /// `theta_star` query (13–25 ms at 2000 × 2000), never for a map that sees none.
-    chebyshev: OnceLock<ChebyshevClearance>,
+    /// `theta_star` query (13–25 ms at 2000 × 2000), never for a map that sees none. Behind an
+    /// `Arc`, so that the map stays small (the HTTP layer holds one in an enum) and the copy
+    /// with a jump table shares it.
+    chebyshev: Arc<OnceLock<ChebyshevClearance>>,
 }
 
 impl PreparedMap {
@@ -53,7 +55,7 @@ impl PreparedMap {
             unknown: None,
             graded: None,
             costs: None,
-            chebyshev: OnceLock::new(),
+            chebyshev: Arc::default(),
         }
     }
 
@@ -116,7 +118,7 @@ impl PreparedMap {
             unknown: None,
             graded: None,
             costs: None,
-            chebyshev: OnceLock::new(),
+            chebyshev: Arc::default(),
         }
     }
 
@@ -151,7 +153,7 @@ impl PreparedMap {
     /// from the grid alone.
     pub fn with_costs(mut self, costs: Option<Arc<CostLayer>>) -> Self {
         self.costs = costs;
-        self.chebyshev = OnceLock::new();
+        self.chebyshev = Arc::default();
         self
     }
 
@@ -280,7 +282,7 @@ impl<'a> From<&'a PreparedMap> for MapView<'a> {
             grid: &map.grid,
             jump_table: map.jump_table.as_ref(),
             costs: map.costs.as_deref(),
-            chebyshev: Some(&map.chebyshev),
+            chebyshev: Some(&*map.chebyshev),
         }
     }
 }
