@@ -19,6 +19,18 @@
 //! through graded cells can be dearer than assumed, so on free space this never happens).
 //! Expanded cells are never reopened.
 //!
+//! # Line of sight by jumps
+//! The walks are most of the work (one per popped cell, a few hundred cells long on a robot
+//! map, nearly all clear). On a [`PreparedMap`](crate::search::PreparedMap) they jump across
+//! plain free space by the map's [`ChebyshevClearance`], which says how many cells around each
+//! cell are free and, on a cost layer, of cost 0: a walk from a cell `c` may take
+//! `clearance(c) − 1` steps at once, adding a free cell's traversal units per step, and gets
+//! exactly the cell walk's answer (see `line_of_sight::segment_units_skipping`; the tests
+//! compare the two on random segments and whole searches). The field is built by the map's
+//! first `theta_star` query and kept with the map: one byte a cell, a pass over the map that
+//! query pays (13–25 ms on the 2000 × 2000 `100by100_10`, measured with the timing harness
+//! on the shared 2-core machine under load). A bare [`Grid`] has nowhere to keep it and walks every cell.
+//!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
 //! (Nav2's neighbour generation, `theta_star.cpp` lines 116–126, cuts corners; its line of sight does
@@ -29,7 +41,10 @@
 //! never longer than the 8-neighbour path of the same search, and in practice much shorter.
 
 mod line_of_sight;
+mod open_heap;
 mod scratch;
+#[cfg(test)]
+mod skip_tests;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
@@ -40,8 +55,9 @@ pub use scratch::ThetaScratch;
 use super::astar::Counts;
 use super::moves::{MoveTable, Neighborhood};
 use super::stop::{Stop, StopReason};
-use crate::grid::{Cell, CostLayer, Grid};
-use line_of_sight::{segment_units, walk, Geometric, Nav2Costs, Point, Traversal};
+use crate::grid::{Cell, ChebyshevClearance, CostLayer, Grid};
+use line_of_sight::Traversal;
+use line_of_sight::{segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point};
 use scratch::Open;
 
 /// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
@@ -103,6 +119,8 @@ pub(crate) enum ThetaOutcome {
 ///
 /// - `costs`: Nav2-scale costs of the same map (width and height must equal the grid's); `None`
 ///   plans geometrically.
+/// - `clearance`: the map's [`ChebyshevClearance`] (built from `grid` and `costs`), with which
+///   line of sight jumps across free space; `None` walks every cell, with the same result.
 /// - `params`: Nav2's weights; all finite and non-negative, `w_euc_cost` positive.
 /// - `scratch`: reused memory; keep one per thread.
 /// - `stop`: polled every [`Stop::CHECK_EVERY`] expansions.
@@ -113,6 +131,7 @@ pub(crate) enum ThetaOutcome {
 pub(crate) fn theta_star(
     grid: &Grid,
     costs: Option<&CostLayer>,
+    clearance: Option<&ChebyshevClearance>,
     params: &ThetaParams,
     start: Cell,
     goal: Cell,
@@ -128,8 +147,12 @@ pub(crate) fn theta_star(
             length: 0.0,
         });
     }
+    // A field of another shape, or one blind to costs on a cost layer, would skip cells the
+    // walk must read: walk every cell instead (the entry points pass the map's own field).
+    let clearance = clearance.filter(|c| c.fits(grid) && c.counts_costs() == costs.is_some());
     let search = Search {
         grid,
+        clearance,
         params,
         stride: grid.stride(),
         width: grid.width() as usize,
@@ -153,6 +176,7 @@ pub(crate) fn theta_star(
 /// One query's fixed inputs.
 struct Search<'a> {
     grid: &'a Grid,
+    clearance: Option<&'a ChebyshevClearance>,
     params: &'a ThetaParams,
     stride: usize,
     width: usize,
@@ -162,6 +186,15 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
+    /// The traversal units of the segment `from` → `to`, or `None` without line of sight.
+    #[inline(always)]
+    fn sight<T: Traversal>(&self, traversal: &T, from: Point, to: Point) -> Option<u64> {
+        match self.clearance {
+            Some(clearance) => segment_units_skipping(self.grid, clearance, traversal, from, to),
+            None => segment_units(self.grid, traversal, from, to),
+        }
+    }
+
     /// The cost of the segment `from` → `to` whose traversal units are known.
     #[inline(always)]
     fn segment<T: Traversal>(&self, traversal: &T, from: Point, to: Point, units: u64) -> f64 {
@@ -300,7 +333,7 @@ impl Search<'_> {
         let assumed = scratch.parent(cell);
         let mut best = (f64::INFINITY, assumed);
         let parent = Point::at(assumed, self.stride);
-        if let Some(units) = segment_units(self.grid, traversal, here, parent) {
+        if let Some(units) = self.sight(traversal, here, parent) {
             best.0 = scratch.g(assumed) + self.segment(traversal, parent, here, units);
             if best.0 <= key {
                 return best;
@@ -375,7 +408,7 @@ impl Search<'_> {
     /// Greedy, one pass: at most three line-of-sight walks per corner.
     fn pull_strings<T: Traversal>(&self, traversal: &T, corners: Vec<Point>) -> Vec<Point> {
         let cost = |child: Point, parent: Point| {
-            segment_units(self.grid, traversal, child, parent)
+            self.sight(traversal, child, parent)
                 .map(|units| self.segment(traversal, parent, child, units))
         };
         let mut kept: Vec<Point> = Vec::with_capacity(corners.len());
