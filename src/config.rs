@@ -31,6 +31,9 @@ pub const DEFAULT_MAX_SCRATCH_BYTES: usize = 4096 * 4096 * crate::search::BYTES_
 /// Default cell limit of a map sent inline in `POST /plan`: 2048 × 2048. Inline maps are
 /// parsed for one request and thrown away, so they get a smaller limit than stored ones.
 pub const DEFAULT_MAX_INLINE_CELLS: u64 = 2048 * 2048;
+/// Default most entries of a cost table (`POST /table`): 100 sources × 100 destinations, which
+/// fills in well under a second on Paris_1_512 (see the README's table benchmark).
+pub const DEFAULT_MAX_TABLE_CELLS: usize = 10_000;
 /// Default longest wait of a plan for a free worker: 1 s, then 503 `overloaded`.
 pub const DEFAULT_QUEUE_TIMEOUT_MS: u64 = 1000;
 /// Default data folder: none, so uploads live in the cache only (see `ServeConfig::data_dir`).
@@ -134,6 +137,10 @@ pub struct ServeConfig {
     /// `--plan-timeout-ms`) starts when a worker takes the plan.
     #[arg(long, env = "GRIDPLAN_QUEUE_TIMEOUT_MS", default_value_t = DEFAULT_QUEUE_TIMEOUT_MS)]
     pub queue_timeout_ms: u64,
+    /// Most entries (sources × destinations) one `POST /table` may ask for; past it, 413
+    /// `table_too_large`.
+    #[arg(long, env = "GRIDPLAN_MAX_TABLE_CELLS", default_value_t = DEFAULT_MAX_TABLE_CELLS)]
+    pub max_table_cells: usize,
 
     // Connections.
     /// Longest a request head may take to arrive, in milliseconds: from the accept on a new
@@ -221,6 +228,7 @@ impl Default for ServeConfig {
             max_scratch_bytes: DEFAULT_MAX_SCRATCH_BYTES,
             max_inline_cells: DEFAULT_MAX_INLINE_CELLS,
             queue_timeout_ms: DEFAULT_QUEUE_TIMEOUT_MS,
+            max_table_cells: DEFAULT_MAX_TABLE_CELLS,
 
             // Connections.
             header_timeout_ms: DEFAULT_HEADER_TIMEOUT_MS,

@@ -26,6 +26,7 @@ use crate::route::{plan_route, Route, RouteError, RoutePlan};
 use crate::search::{
     plan, Plan, PlanError, PreparedMap, Query, Scratch, SearchStats, Stop, StopReason,
 };
+use std::any::Any;
 use std::collections::VecDeque;
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
@@ -61,6 +62,23 @@ enum Task {
     Plan(Query),
     /// Several searches under one deadline.
     Route(Box<Route>),
+    /// Any other work on the map with the worker's scratch ([`PlanPool::run_work`]).
+    Work(WorkTask),
+}
+
+/// Work for [`PlanPool::run_work`]: run once, on the map, with the worker's scratch and stop.
+pub type Work = Box<dyn FnOnce(&PreparedMap, &mut Scratch, &Stop) -> Box<dyn Any + Send> + Send>;
+
+/// A [`Work`] with a name for the panic log; taken out when it runs.
+struct WorkTask {
+    name: &'static str,
+    work: std::sync::Mutex<Option<Work>>,
+}
+
+impl std::fmt::Debug for WorkTask {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Work({})", self.name)
+    }
 }
 
 /// A [`Task`]'s result.
@@ -70,6 +88,8 @@ enum Task {
 enum Answer {
     Plan(Result<Plan, PlanError>),
     Route(Box<Result<RoutePlan, RouteError>>),
+    /// A [`Task::Work`]'s value, or the error of a map build that was stopped.
+    Work(Result<Box<dyn Any + Send>, PlanError>),
 }
 
 impl Task {
@@ -77,6 +97,13 @@ impl Task {
         match self {
             Task::Plan(query) => Answer::Plan(plan(map, query, scratch, stop)),
             Task::Route(route) => Answer::Route(Box::new(plan_route(map, route, scratch, stop))),
+            Task::Work(task) => {
+                let work = task.work.lock().unwrap_or_else(|e| e.into_inner()).take();
+                match work {
+                    Some(work) => Answer::Work(Ok(work(map, scratch, stop))),
+                    None => Answer::Work(Err(PlanError::Cancelled(SearchStats::default()))),
+                }
+            }
         }
     }
 
@@ -91,6 +118,7 @@ impl Task {
                 at_via: false,
                 tolerance: None,
             }))),
+            Task::Work(_) => Answer::Work(Err(error)),
         }
     }
 }
@@ -297,7 +325,7 @@ impl PlanPool {
     ) -> Result<Planned, ExecError> {
         match self.submit(map, Task::Plan(query), budget).await? {
             (map, Answer::Plan(result)) => Ok((map, result)),
-            (_, Answer::Route(_)) => Err(ExecError::WorkerFailed),
+            (_, _) => Err(ExecError::WorkerFailed),
         }
     }
 
@@ -314,7 +342,33 @@ impl PlanPool {
             .await?
         {
             (map, Answer::Route(result)) => Ok((map, *result)),
-            (_, Answer::Plan(_)) => Err(ExecError::WorkerFailed),
+            (_, _) => Err(ExecError::WorkerFailed),
+        }
+    }
+
+    /// [`run`](Self::run) for other work on a map (`name` for the logs): `work` runs once on a
+    /// worker with its scratch and the job's [`Stop`], which it must poll as a search does.
+    /// The map comes back with the value when the worker got that far; a stopped map build
+    /// answers `Err` ([`PlanError::Timeout`] or [`PlanError::Cancelled`]).
+    pub async fn run_work<T: Send + 'static>(
+        &self,
+        map: MapSource,
+        name: &'static str,
+        work: impl FnOnce(&PreparedMap, &mut Scratch, &Stop) -> T + Send + 'static,
+        budget: Duration,
+    ) -> Result<(Option<Arc<PreparedMap>>, Result<T, PlanError>), ExecError> {
+        let work: Work = Box::new(move |map, scratch, stop| Box::new(work(map, scratch, stop)));
+        let task = Task::Work(WorkTask {
+            name,
+            work: std::sync::Mutex::new(Some(work)),
+        });
+        match self.submit(map, task, budget).await? {
+            (map, Answer::Work(Ok(value))) => match value.downcast::<T>() {
+                Ok(value) => Ok((map, Ok(*value))),
+                Err(_) => Err(ExecError::WorkerFailed),
+            },
+            (map, Answer::Work(Err(error))) => Ok((map, Err(error))),
+            (_, _) => Err(ExecError::WorkerFailed),
         }
     }
 

@@ -117,6 +117,23 @@ pub enum ApiError {
         /// Nav2's `last_reached_index`, for requests with via points.
         last_reached_index: Option<i64>,
     },
+    // Cost tables and the nearest free cell (`POST /table`, `GET /maps/{id}/nearest_free`).
+    /// 413 `table_too_large`: more entries (sources × destinations) than `--max-table-cells`.
+    #[error("the table has {entries} entries ({sources} sources x {destinations} destinations); the limit is {max}")]
+    TableTooLarge {
+        /// Sources.
+        sources: usize,
+        /// Destinations.
+        destinations: usize,
+        /// Their product.
+        entries: usize,
+        /// `--max-table-cells`.
+        max: usize,
+    },
+    /// 404 `no_free_cell`: no (reachable) free cell within `max_distance`.
+    #[error("{0}")]
+    NoFreeCell(String),
+
     /// 503 `overloaded`.
     #[error("all planners are busy; retry shortly")]
     Overloaded,
@@ -228,6 +245,8 @@ impl ApiError {
             ApiError::MaskMismatch(_) => (S::UNPROCESSABLE_ENTITY, "mask_mismatch"),
             ApiError::Route { error, .. } => plan_status_and_code(error),
             ApiError::Plan(e) => plan_status_and_code(e),
+            ApiError::TableTooLarge { .. } => (S::PAYLOAD_TOO_LARGE, "table_too_large"),
+            ApiError::NoFreeCell(_) => (S::NOT_FOUND, "no_free_cell"),
             ApiError::Overloaded => (S::SERVICE_UNAVAILABLE, "overloaded"),
             ApiError::ShuttingDown => (S::SERVICE_UNAVAILABLE, "shutting_down"),
             ApiError::Internal(_) => (S::INTERNAL_SERVER_ERROR, "internal"),

@@ -25,6 +25,11 @@ mod request_id;
 pub mod types;
 pub mod world;
 
+// Cost tables and the nearest free cell (issue 11).
+pub mod map_variant;
+pub mod nearest_free;
+pub mod table;
+
 pub use body::BodyTimeout;
 
 use crate::config::ServeConfig;
@@ -160,6 +165,8 @@ pub fn router(state: AppState) -> AppService {
         .merge(maps::router())
         .merge(map_export::router())
         .merge(plan::router())
+        .merge(table::router())
+        .merge(nearest_free::router())
         .merge(health::router())
         .route("/metrics", get(metrics::metrics))
         .route("/openapi.json", get(serve_openapi))

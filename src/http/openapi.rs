@@ -4,6 +4,7 @@
 //! Regenerate it with `cargo run --release -- openapi > openapi/openapi.json`.
 
 use super::{error, health, limits, map_export, map_forms, maps, metrics, plan, types, world};
+use super::{nearest_free, table};
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
@@ -21,6 +22,7 @@ use utoipa::{Modify, OpenApi};
         maps::create_map, maps::list_maps, maps::get_map, maps::delete_map,
         map_export::get_map_image, map_export::get_map_yaml,
         plan::create_plan,
+        table::create_table, nearest_free::nearest_free_cell,
         health::healthz, health::readyz, metrics::metrics,
     ),
     components(schemas(
@@ -29,6 +31,7 @@ use utoipa::{Modify, OpenApi};
         plan::CreatePlanRequest, types::Point, plan::PlanResponse, plan::PlanStats,
         types::FailedSearchStats, plan::CurvePoint, error::ErrorBody, health::Health,
         world::RequestPoint, world::Pose, world::WorldPoint, world::SnapJson, plan::LegJson,
+        table::CreateTableRequest, table::TableOptions, table::TableResponse, table::TableStats,
     )),
     modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
     tags(

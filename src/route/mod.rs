@@ -27,6 +27,10 @@
 mod leg;
 mod nearest;
 
+// The nearest free cell on its own (`GET /maps/{id}/nearest_free`).
+mod free;
+pub use free::nearest_free;
+
 use crate::grid::{Cell, Grid};
 use crate::path;
 use crate::search::{MapView, Plan, PlanError, Query, Scratch, SearchStats, Stop};

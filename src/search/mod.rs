@@ -28,6 +28,7 @@ mod query_options;
 mod reached;
 mod scratch;
 mod stop;
+mod table;
 mod theta_star;
 
 pub use adaptive::{AdaptiveWeight, ObstacleSums};
@@ -52,6 +53,10 @@ pub use query_options::{OptionsError, QueryOptions};
 pub use reached::Reached;
 pub use scratch::{Scratch, BYTES_PER_CELL, COSTED_BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
+pub use table::{
+    choose as choose_table_method, table, with_reachable, CostTable, MethodChoice, Row, TableEntry,
+    TableError, TableJob, TableMethod, TableQuery, PROBE_PAIRS,
+};
 pub use theta_star::ThetaParams;
 
 use crate::grid::{Cell, CostLayer, Grid};

@@ -1,0 +1,139 @@
+//! The map variant a `/table` or `nearest_free` request plans on, resolved as `POST /plan`
+//! resolves it: the same settings (`allow_unknown`, `inflate`, `robot_radius`, the costmap
+//! fields) checked by the same functions ([`RouteRequest::inflation`], [`CostRequest`]), so a
+//! request with the same settings gets the very map — the same cache entry — `/plan` uses.
+//!
+//! (`plan.rs` keeps its own copy of the last step for inline maps; once `/plan`'s pipeline is
+//! factored out of it, both can share this.)
+
+use super::cost_request::CostRequest;
+use super::error::ApiError;
+use super::lookup::stored_map;
+use super::plan_request::RouteRequest;
+use super::world::{Geometry, ParsedPoint, RequestFrame};
+use super::AppState;
+use crate::exec::MapSource;
+use crate::grid::{Cell, CostLayer};
+use crate::maps::{Mask, Resolved, StoredMap, Variant};
+use crate::route::OnUnreachable;
+use std::sync::Arc;
+
+/// Largest accepted `inflate` radius, in cells: `/plan`'s.
+pub const MAX_INFLATE: u32 = 64;
+
+/// The variant settings of a request, read and checked before the map is looked at.
+#[derive(Debug, Clone, Default)]
+pub struct VariantRequest {
+    /// The frame of the request's points and lengths.
+    pub frame: RequestFrame,
+    /// Whether unknown cells are traversable.
+    pub allow_unknown: bool,
+    /// Robot radius in metres.
+    pub robot_radius: Option<f64>,
+    /// Robot radius in cells.
+    pub inflate: u32,
+    /// The costmap settings.
+    pub costs: CostRequest,
+}
+
+impl VariantRequest {
+    /// The settings, each checked as `/plan` checks it (400 `invalid_request`).
+    pub fn read(
+        frame: RequestFrame,
+        allow_unknown: Option<bool>,
+        robot_radius: Option<f64>,
+        inflate: Option<u32>,
+        costs: CostRequest,
+    ) -> Result<Self, ApiError> {
+        if let Some(r) = robot_radius {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(ApiError::InvalidRequest(format!(
+                    "robot_radius must be a finite number of metres from 0, got {r}"
+                )));
+            }
+        }
+        let inflate = inflate.unwrap_or(0);
+        if inflate > MAX_INFLATE {
+            return Err(ApiError::InvalidRequest(format!(
+                "inflate must be at most {MAX_INFLATE} cells, got {inflate}"
+            )));
+        }
+        Ok(Self {
+            frame,
+            allow_unknown: allow_unknown.unwrap_or(false),
+            robot_radius,
+            inflate,
+            costs,
+        })
+    }
+
+    /// The map `map` in this variant: ready, or to be built by the planning worker under the
+    /// request's deadline (a keep-out mask is looked up and checked first: 404, 422
+    /// `mask_mismatch`; a robot radius on a map without a frame is 422 `no_frame`).
+    pub async fn source(
+        &self,
+        state: &AppState,
+        map: &Arc<StoredMap>,
+    ) -> Result<MapSource, ApiError> {
+        let geometry = geometry(map);
+        let mask = match self.costs.keepout_mask() {
+            Some(id) => Some(keepout_mask(state, id, map).await?),
+            None => None,
+        };
+        // `/plan`'s own rule for the radius in cells, read from a route request that carries
+        // only what it needs.
+        let points = RouteRequest {
+            frame: self.frame,
+            start: ParsedPoint::Cell(Cell::new(0, 0)),
+            via: Vec::new(),
+            goal: ParsedPoint::Cell(Cell::new(0, 0)),
+            start_tolerance: 0.0,
+            goal_tolerance: 0.0,
+            on_unreachable: OnUnreachable::Fail,
+            robot_radius: self.robot_radius,
+            allow_unknown: self.allow_unknown,
+        };
+        let grown = points.inflation(self.inflate, &geometry, MAX_INFLATE)?;
+        let variant = Variant {
+            inflate: if self.costs.takes_robot_radius() {
+                self.inflate
+            } else {
+                grown
+            },
+            allow_unknown: self.allow_unknown,
+            costs: self.costs.variant(&geometry, self.robot_radius, mask)?,
+        };
+        match variant.normalised_for(&map.prepared) {
+            variant if variant.is_base() => Ok(MapSource::Ready(map.prepared.clone())),
+            variant => match state.store.resolve(&map.id, variant) {
+                None => Err(ApiError::MapNotFound(map.id.clone())),
+                Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
+                Some(Resolved::Pending(pending)) => Ok(MapSource::Build(Box::new(move |stop| {
+                    pending.build_until(stop)
+                }))),
+            },
+        }
+    }
+}
+
+/// A stored map's size and frame.
+pub fn geometry(map: &StoredMap) -> Geometry {
+    let grid = map.prepared.grid();
+    Geometry {
+        width: grid.width(),
+        height: grid.height(),
+        frame: map.prepared.frame().copied(),
+    }
+}
+
+/// The keep-out mask named `id` (404 `map_not_found` when there is none), checked against the
+/// map (422 `mask_mismatch`).
+async fn keepout_mask(state: &AppState, id: &str, map: &StoredMap) -> Result<Mask, ApiError> {
+    let mask = stored_map(state, id.to_string()).await?;
+    CostLayer::check_mask(map.prepared.parts(), mask.prepared.parts())
+        .map_err(|e| ApiError::MaskMismatch(e.to_string()))?;
+    Ok(Mask {
+        id: mask.id.clone(),
+        map: mask.prepared.clone(),
+    })
+}
