@@ -315,16 +315,23 @@ async fn a_full_pool_is_503_with_retry_after() {
         plan_queue: 1,
         ..ServeConfig::default()
     });
-    let big = api.upload(&open_rows(300)).await;
-    let slow = json!({"map_id": big, "sources": points(&[(0, 0), (299, 299)]),
-        "destinations": points(&[(299, 0), (0, 299)]), "options": {"method": "dijkstra"}});
-    // Enough tables at once that some find the worker busy and the queue full.
-    let replies = futures_all((0..6).map(|_| {
+    let big = api.upload(&open_rows(600)).await;
+    let slow = json!({"map_id": big, "sources": points(&[(0, 0), (599, 599)]),
+        "destinations": points(&[(599, 0), (0, 599)]), "options": {"method": "dijkstra"}});
+    // One table occupies the only worker with its rows (a flood of the whole map); of the
+    // tables sent meanwhile one waits in the queue and the others find it full.
+    let first = {
+        let (api, body) = (api.clone(), slow.clone());
+        tokio::spawn(async move { api.post_json("/table", &body).await })
+    };
+    tokio::time::sleep(std::time::Duration::from_millis(30)).await;
+    let mut replies = futures_all((0..5).map(|_| {
         let api = api.clone();
         let body = slow.clone();
         async move { api.post_json("/table", &body).await }
     }))
     .await;
+    replies.push(first.await.expect("a request"));
     let refused: Vec<&Reply> = replies
         .iter()
         .filter(|r| r.status.as_u16() == 503)

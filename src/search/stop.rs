@@ -38,6 +38,15 @@ impl Stop {
         Self { deadline, cancel }
     }
 
+    /// The same stop, with its deadline brought forward to `deadline` if that is sooner: for
+    /// a bounded trial inside a longer job (the cost table's method probe).
+    pub fn no_later_than(&self, deadline: Instant) -> Self {
+        Self {
+            deadline: Some(self.deadline.map_or(deadline, |d| d.min(deadline))),
+            cancel: self.cancel.clone(),
+        }
+    }
+
     /// Whether to stop now, and why.
     #[inline]
     pub fn check(&self) -> Option<StopReason> {
