@@ -33,6 +33,9 @@ pub const DEFAULT_MAX_SCRATCH_BYTES: usize = 4096 * 4096 * crate::search::BYTES_
 /// Default cell limit of a map sent inline in `POST /plan`: 2048 × 2048. Inline maps are
 /// parsed for one request and thrown away, so they get a smaller limit than stored ones.
 pub const DEFAULT_MAX_INLINE_CELLS: u64 = 2048 * 2048;
+/// Default most entries of a cost table (`POST /table`): 100 sources × 100 destinations, which
+/// fills in well under a second on Paris_1_512 (see the README's table benchmark).
+pub const DEFAULT_MAX_TABLE_CELLS: usize = 10_000;
 /// Default longest wait of a plan for a free worker: 1 s, then 503 `overloaded`.
 pub const DEFAULT_QUEUE_TIMEOUT_MS: u64 = 1000;
 /// Default data folder: none, so uploads live in the cache only (see `ServeConfig::data_dir`).
@@ -139,6 +142,10 @@ pub struct ServeConfig {
     /// Most items in one `POST /plan/batch`; more are refused with 413 `batch_too_large`.
     #[arg(long, env = "GRIDPLAN_MAX_BATCH", default_value_t = DEFAULT_MAX_BATCH)]
     pub max_batch: usize,
+    /// Most entries (sources × destinations) one `POST /table` may ask for; past it, 413
+    /// `table_too_large`.
+    #[arg(long, env = "GRIDPLAN_MAX_TABLE_CELLS", default_value_t = DEFAULT_MAX_TABLE_CELLS)]
+    pub max_table_cells: usize,
 
     // Connections.
     /// Longest a request head may take to arrive, in milliseconds: from the accept on a new
@@ -227,6 +234,7 @@ impl Default for ServeConfig {
             max_inline_cells: DEFAULT_MAX_INLINE_CELLS,
             queue_timeout_ms: DEFAULT_QUEUE_TIMEOUT_MS,
             max_batch: DEFAULT_MAX_BATCH,
+            max_table_cells: DEFAULT_MAX_TABLE_CELLS,
 
             // Connections.
             header_timeout_ms: DEFAULT_HEADER_TIMEOUT_MS,

@@ -29,6 +29,11 @@ mod request_id;
 pub mod types;
 pub mod world;
 
+// Cost tables and the nearest free cell (issue 11).
+pub mod map_variant;
+pub mod nearest_free;
+pub mod table;
+
 pub use body::BodyTimeout;
 
 use crate::config::ServeConfig;
@@ -166,6 +171,8 @@ pub fn router(state: AppState) -> AppService {
         .merge(plan::router())
         .merge(batch::router())
         .merge(compare::router())
+        .merge(table::router())
+        .merge(nearest_free::router())
         .merge(health::router())
         .route("/metrics", get(metrics::metrics))
         .route("/openapi.json", get(serve_openapi))

@@ -7,6 +7,7 @@ use super::{
     batch, compare, error, health, limits, map_export, map_forms, maps, metrics, motion_request,
     plan, types, world,
 };
+use super::{nearest_free, table};
 use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
@@ -26,6 +27,7 @@ use utoipa::{Modify, OpenApi};
         plan::create_plan,
         batch::create_batch,
         compare::compare_plans,
+        table::create_table, nearest_free::nearest_free_cell,
         health::healthz, health::readyz, metrics::metrics,
     ),
     components(schemas(
@@ -38,6 +40,7 @@ use utoipa::{Modify, OpenApi};
         batch::BatchPlanRequest, batch::BatchPlanResponse, batch::BatchItem, batch::BatchStats,
         compare::ComparePlansRequest, compare::CompareVariant, compare::ComparePlansResponse,
         compare::ComparedVariant, compare::CompareDelta, compare::ChangeJson,
+        table::CreateTableRequest, table::TableOptions, table::TableResponse, table::TableStats,
     )),
     modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
     tags(

@@ -114,7 +114,7 @@ pub(crate) fn path_costs(path: &[Cell], layer: &CostLayer, multiplier: f64) -> (
 /// The rounding grid of one search: weights and estimates are multiples of `1 / scale`, and
 /// the search counts them in quanta, as integers.
 #[derive(Clone, Copy)]
-struct Quantum {
+pub(crate) struct Quantum {
     scale: f64,
 }
 
@@ -122,7 +122,7 @@ impl Quantum {
     /// The finest power-of-two grid on which every `f` of a search on `grid` stays exact (in
     /// `f64`: below `2^53` quanta, which is also what a [`CostedLabels`](labels::CostedLabels)
     /// word holds).
-    fn for_search(grid: &Grid, multiplier: f64) -> Self {
+    pub(crate) fn for_search(grid: &Grid, multiplier: f64) -> Self {
         let cells = grid.width() as f64 * grid.height() as f64;
         let longest = (grid.width() as f64 + grid.height() as f64) * SQRT_2;
         // No path has more moves than the map has cells; the margin covers the rounding of
@@ -148,7 +148,7 @@ impl Quantum {
 
     /// The table of rounded move weights, in quanta, for a move of `length`, by the cost
     /// entered.
-    fn weights(self, length: f64, multiplier: f64) -> [u64; 256] {
+    pub(crate) fn weights(self, length: f64, multiplier: f64) -> [u64; 256] {
         std::array::from_fn(|c| self.quanta(length * factor(multiplier, c as u8)))
     }
 }
