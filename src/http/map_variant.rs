@@ -2,24 +2,21 @@
 //! resolves it: the same settings (`allow_unknown`, `inflate`, `robot_radius`, the costmap
 //! fields) checked by the same functions ([`RouteRequest::inflation`], [`CostRequest`]), so a
 //! request with the same settings gets the very map — the same cache entry — `/plan` uses.
-//!
-//! (`plan.rs` keeps its own copy of the last step for inline maps; once `/plan`'s pipeline is
-//! factored out of it, both can share this.)
+//! The map's geometry, the keep-out lookup and the cache resolution are `/plan`'s own
+//! ([`Located`], [`keepout_mask`]).
 
 use super::cost_request::CostRequest;
 use super::error::ApiError;
-use super::lookup::stored_map;
+use super::plan::MAX_INFLATE;
+use super::plan::{keepout_mask, Located};
 use super::plan_request::RouteRequest;
 use super::world::{Geometry, ParsedPoint, RequestFrame};
 use super::AppState;
 use crate::exec::MapSource;
-use crate::grid::{Cell, CostLayer};
-use crate::maps::{Mask, Resolved, StoredMap, Variant};
+use crate::grid::Cell;
+use crate::maps::{StoredMap, Variant};
 use crate::route::OnUnreachable;
 use std::sync::Arc;
-
-/// Largest accepted `inflate` radius, in cells: `/plan`'s.
-pub const MAX_INFLATE: u32 = 64;
 
 /// The variant settings of a request, read and checked before the map is looked at.
 #[derive(Debug, Clone, Default)]
@@ -75,9 +72,10 @@ impl VariantRequest {
         state: &AppState,
         map: &Arc<StoredMap>,
     ) -> Result<MapSource, ApiError> {
-        let geometry = geometry(map);
+        let located = Located::Stored(map.clone());
+        let geometry = located.geometry();
         let mask = match self.costs.keepout_mask() {
-            Some(id) => Some(keepout_mask(state, id, map).await?),
+            Some(id) => Some(keepout_mask(state, id, &located).await?),
             None => None,
         };
         // `/plan`'s own rule for the radius in cells, read from a route request that carries
@@ -103,37 +101,11 @@ impl VariantRequest {
             allow_unknown: self.allow_unknown,
             costs: self.costs.variant(&geometry, self.robot_radius, mask)?,
         };
-        match variant.normalised_for(&map.prepared) {
-            variant if variant.is_base() => Ok(MapSource::Ready(map.prepared.clone())),
-            variant => match state.store.resolve(&map.id, variant) {
-                None => Err(ApiError::MapNotFound(map.id.clone())),
-                Some(Resolved::Ready(map)) => Ok(MapSource::Ready(map)),
-                Some(Resolved::Pending(pending)) => Ok(MapSource::Build(Box::new(move |stop| {
-                    pending.build_until(stop)
-                }))),
-            },
-        }
+        located.source(state, variant)
     }
 }
 
 /// A stored map's size and frame.
-pub fn geometry(map: &StoredMap) -> Geometry {
-    let grid = map.prepared.grid();
-    Geometry {
-        width: grid.width(),
-        height: grid.height(),
-        frame: map.prepared.frame().copied(),
-    }
-}
-
-/// The keep-out mask named `id` (404 `map_not_found` when there is none), checked against the
-/// map (422 `mask_mismatch`).
-async fn keepout_mask(state: &AppState, id: &str, map: &StoredMap) -> Result<Mask, ApiError> {
-    let mask = stored_map(state, id.to_string()).await?;
-    CostLayer::check_mask(map.prepared.parts(), mask.prepared.parts())
-        .map_err(|e| ApiError::MaskMismatch(e.to_string()))?;
-    Ok(Mask {
-        id: mask.id.clone(),
-        map: mask.prepared.clone(),
-    })
+pub fn geometry(map: &Arc<StoredMap>) -> Geometry {
+    Located::Stored(map.clone()).geometry()
 }

@@ -44,7 +44,7 @@ fn timeout(request: &CreatePlanRequest, cap: Duration) -> Result<Duration, ApiEr
 }
 
 /// Largest accepted `inflate` radius, in cells.
-const MAX_INFLATE: u32 = 64;
+pub(super) const MAX_INFLATE: u32 = 64;
 
 /// Plan a path.
 ///
@@ -164,7 +164,11 @@ fn on_cost_layer(query: &mut Query, request: &CreatePlanRequest) -> Result<(), A
 
 /// The keep-out mask named `id` (404 `map_not_found` when there is none), checked against the
 /// map (422 `mask_mismatch`).
-async fn keepout_mask(state: &AppState, id: &str, map: &Located) -> Result<Mask, ApiError> {
+pub(super) async fn keepout_mask(
+    state: &AppState,
+    id: &str,
+    map: &Located,
+) -> Result<Mask, ApiError> {
     let mask = stored_map(state, id.to_string()).await?;
     CostLayer::check_mask(map.prepared().parts(), mask.prepared.parts())
         .map_err(|e| ApiError::MaskMismatch(e.to_string()))?;
@@ -378,7 +382,7 @@ impl Located {
         }
     }
 
-    fn geometry(&self) -> Geometry {
+    pub(super) fn geometry(&self) -> Geometry {
         let map = self.prepared();
         Geometry {
             width: map.grid().width(),
@@ -390,7 +394,7 @@ impl Located {
     /// The map in `variant`. A stored map's variants are cached by the store; one not cached
     /// yet is built by the planning worker, within the plan's deadline (an inflation takes
     /// seconds on a large map). An inline map is inflated by the worker likewise.
-    fn source(self, state: &AppState, variant: Variant) -> Result<MapSource, ApiError> {
+    pub(super) fn source(self, state: &AppState, variant: Variant) -> Result<MapSource, ApiError> {
         match self {
             Located::Stored(map) => match variant.normalised_for(&map.prepared) {
                 variant if variant.is_base() => Ok(MapSource::Ready(map.prepared.clone())),
