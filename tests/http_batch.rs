@@ -404,18 +404,27 @@ async fn a_refused_item_refuses_the_batch_with_retry_after() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_single_plan_does_not_wait_behind_a_whole_batch() {
     let (api, id) = one_worker(60_000).await;
-    let items: Vec<Value> = (0..40).map(|_| across()).collect();
+    // Items on the 3000 × 3000 map, each a search of its whole left half (a good part of a
+    // second): the single plan waits behind at most two of them, so when it is answered at
+    // least six remain, far more time than its answer takes to arrive. Items of a millisecond
+    // (the 400 × 400 map) let an idle machine finish the whole batch in that time.
+    let big = api.post_text("/maps", walled_3000_text()).await.ok(201)["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let far = json!({"start": point((0, 0)), "goal": point((2999, 0)), "algorithm": "astar"});
+    let items: Vec<Value> = (0..8).map(|_| far.clone()).collect();
     let batch = tokio::spawn({
         let api = api.clone();
-        let body = json!({"map_id": id, "items": items});
+        let body = json!({"map_id": big, "items": items});
         async move { api.post_json("/plan/batch", &body).await }
     });
     let mut most = 0;
     while api.state.pool.in_flight() == 0 {
         tokio::task::yield_now().await;
     }
-    // One worker: the lane lets two batch items be queued or running at once, not forty.
-    for _ in 0..200 {
+    // One worker: the lane lets two batch items be queued or running at once, not all eight.
+    for _ in 0..50 {
         most = most.max(api.state.pool.in_flight());
         tokio::time::sleep(Duration::from_micros(200)).await;
     }
@@ -424,10 +433,10 @@ async fn a_single_plan_does_not_wait_behind_a_whole_batch() {
     single.error(422, "no_path");
     assert!(
         !batch.is_finished(),
-        "the single plan was answered only after the batch's 40 items"
+        "the single plan was answered only after the batch's 8 items"
     );
     let answer = batch.await.unwrap().ok(200);
-    assert_eq!(answer["stats"]["failed"], 40);
+    assert_eq!(answer["stats"]["failed"], 8);
     for item in answer["items"].as_array().unwrap() {
         assert_error_shape(&item["error"], "no_path");
     }
