@@ -10,7 +10,7 @@
 //! the static layer's reading of the map, the inflation layer's potential around obstacles,
 //! and the keep-out filter's mask, in the order Nav2 applies them.
 
-use super::{Cell, DistanceField, MapParts};
+use super::{Cell, DistanceField, MapParts, PageBuffer};
 
 /// Nav2's inflation layer parameters (`nav2_costmap_2d/plugins/inflation_layer.cpp`).
 ///
@@ -66,7 +66,8 @@ pub enum CostLayerError {
 pub struct CostLayer {
     width: u32,
     height: u32,
-    costs: Vec<u8>,
+    /// On huge pages when large ([`PageBuffer`]): every cost-aware search reads it at random.
+    costs: PageBuffer<u8>,
     /// The distance from each cell to the nearest lethal cell of the map, when built from one.
     distance: Option<DistanceField>,
 }
@@ -98,7 +99,7 @@ impl CostLayer {
         (costs.len() as u64 == width as u64 * height as u64).then_some(Self {
             width,
             height,
-            costs,
+            costs: PageBuffer::from_vec(costs),
             distance: None,
         })
     }
@@ -108,7 +109,7 @@ impl CostLayer {
         Self {
             width: distance.width(),
             height: distance.height(),
-            costs,
+            costs: PageBuffer::from_vec(costs),
             distance: Some(distance),
         }
     }
@@ -135,13 +136,13 @@ impl CostLayer {
             cell.x,
             cell.y
         );
-        self.costs[cell.y as usize * self.width as usize + cell.x as usize]
+        self.costs.as_slice()[cell.y as usize * self.width as usize + cell.x as usize]
     }
 
     /// All costs, row-major: cell `(x, y)` is at `y · width + x`.
     #[inline]
     pub fn costs(&self) -> &[u8] {
-        &self.costs
+        self.costs.as_slice()
     }
 
     /// Distance in cells from the cell's centre to the nearest lethal cell's centre (the map's
@@ -162,7 +163,7 @@ impl CostLayer {
     /// Bytes held: one per cell, four more per cell with a distance field.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>()
-            + self.costs.capacity()
+            + self.costs.memory_bytes()
             + self.distance.as_ref().map_or(0, |d| {
                 d.memory_bytes() - std::mem::size_of::<DistanceField>()
             })

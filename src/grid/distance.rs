@@ -25,6 +25,7 @@
 //! result, also the scratch of step 1) plus O(width) words of scratch.
 
 use super::Cell;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What [`DistanceField::squared`] holds for a cell when the map has no source at all.
 const NO_SOURCE: u32 = u32::MAX;
@@ -37,6 +38,13 @@ const MAX_SQUARED: u32 = u32::MAX - 1;
 /// Rows between two polls of `should_stop` in [`DistanceField::compute_until`], as in
 /// [`inflate_until`](super::inflate_until).
 const ROWS_PER_POLL: usize = 8;
+
+/// Maps of at least this many cells are transformed by two threads where the machine has two
+/// cores (a map this small takes a millisecond or two either way). The two halves only gain
+/// when the second core is idle: on the loaded 2-core machine the 2000 × 2000 benchmark layer
+/// took 54.2 and 44.6 ms against 54.4 and 41.7 ms on one thread (median of 10 each,
+/// `cargo test --release --test costmap -- --ignored --nocapture build_time`).
+const PARALLEL_FROM_CELLS: usize = 1 << 20;
 
 /// Exact squared Euclidean distance (in cells, centre to centre) from every cell of a
 /// `width` × `height` map to the nearest "source" cell; `u32::MAX` where there is no source
@@ -72,7 +80,7 @@ impl std::fmt::Debug for DistanceField {
 impl DistanceField {
     /// The field of a `width` × `height` map whose source cells are those with
     /// `is_source(y · width + x)`; asked once per cell, in row order.
-    pub fn compute(width: u32, height: u32, is_source: impl Fn(usize) -> bool) -> Self {
+    pub fn compute(width: u32, height: u32, is_source: impl Fn(usize) -> bool + Sync) -> Self {
         match Self::compute_until(width, height, is_source, || false) {
             Some(field) => field,
             None => unreachable!("a transform that is never told to stop finishes"),
@@ -88,7 +96,7 @@ impl DistanceField {
     pub fn compute_until(
         width: u32,
         height: u32,
-        is_source: impl Fn(usize) -> bool,
+        is_source: impl Fn(usize) -> bool + Sync,
         mut should_stop: impl FnMut() -> bool,
     ) -> Option<Self> {
         assert!(
@@ -96,24 +104,12 @@ impl DistanceField {
             "a {width} x {height} map is too large for a distance field"
         );
         let (w, h) = (width as usize, height as usize);
-        let mut squared = Vec::with_capacity(w * h);
-        distances_above(&mut squared, w, h, &is_source, &mut should_stop)?;
-        if w > 0 {
-            // Upwards, each row's nearest source below joins the one above (one row of
-            // scratch), and the row is transformed at once, while it is in cache.
-            let mut below = vec![NO_SOURCE; w];
-            let mut envelope = Envelope::with_capacity(w);
-            for (y, row) in squared.chunks_exact_mut(w).enumerate().rev() {
-                if y % ROWS_PER_POLL == 0 && should_stop() {
-                    return None;
-                }
-                for (d, b) in row.iter_mut().zip(&mut below) {
-                    *b = if *d == 0 { 0 } else { b.saturating_add(1) };
-                    *d = (*d).min(*b);
-                }
-                envelope.transform_row(row);
-            }
-        }
+        let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
+        let squared = if two_cores && w * h >= PARALLEL_FROM_CELLS {
+            in_two_halves(w, h, &is_source, &mut should_stop)?
+        } else {
+            in_one_pass(w, h, &is_source, &mut should_stop)?
+        };
         Some(Self {
             width,
             height,
@@ -169,6 +165,130 @@ impl DistanceField {
     /// Bytes held: 4 per cell.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>() + self.squared.capacity() * std::mem::size_of::<u32>()
+    }
+}
+
+/// The transform on one thread, cache-friendly: step 1 down the map, then up it, transforming
+/// each row (step 2) as soon as its vertical distances are final, while it is in cache.
+fn in_one_pass(
+    w: usize,
+    h: usize,
+    is_source: &impl Fn(usize) -> bool,
+    should_stop: &mut impl FnMut() -> bool,
+) -> Option<Vec<u32>> {
+    let mut squared = Vec::with_capacity(w * h);
+    distances_above(&mut squared, w, h, is_source, should_stop)?;
+    if w > 0 {
+        // Upwards, each row's nearest source below joins the one above (one row of
+        // scratch), and the row is transformed at once.
+        let mut below = vec![NO_SOURCE; w];
+        let mut envelope = Envelope::with_capacity(w);
+        for (y, row) in squared.chunks_exact_mut(w).enumerate().rev() {
+            if y % ROWS_PER_POLL == 0 && should_stop() {
+                return None;
+            }
+            join_below(row, &mut below);
+            envelope.transform_row(row);
+        }
+    }
+    Some(squared)
+}
+
+/// The transform on two threads, with the same result: step 1 on the left and the right half
+/// of the columns (columns are independent), then step 2 on the top and the bottom half of the
+/// rows (rows are independent). This thread polls `should_stop` and tells the other through a
+/// flag.
+fn in_two_halves(
+    w: usize,
+    h: usize,
+    is_source: &(impl Fn(usize) -> bool + Sync),
+    should_stop: &mut impl FnMut() -> bool,
+) -> Option<Vec<u32>> {
+    let mut squared = vec![0u32; w * h];
+    let stopped = AtomicBool::new(false);
+    let mut poll = || {
+        if should_stop() {
+            stopped.store(true, Ordering::Relaxed);
+        }
+        stopped.load(Ordering::Relaxed)
+    };
+    let told = || stopped.load(Ordering::Relaxed);
+    let middle = w / 2;
+    let (mut left, mut right): (Vec<&mut [u32]>, Vec<&mut [u32]>) = squared
+        .chunks_exact_mut(w)
+        .map(|row| row.split_at_mut(middle))
+        .unzip();
+    let columns_done = std::thread::scope(|scope| {
+        let other = scope.spawn(|| vertical(&mut right, w, middle, is_source, told));
+        let mine = vertical(&mut left, w, 0, is_source, &mut poll);
+        mine.and(other.join().unwrap_or(None))
+    });
+    columns_done?;
+    let (top, bottom) = squared.split_at_mut(h / 2 * w);
+    let rows_done = std::thread::scope(|scope| {
+        let other = scope.spawn(|| horizontal(bottom, w, told));
+        let mine = horizontal(top, w, &mut poll);
+        mine.and(other.join().unwrap_or(None))
+    });
+    rows_done?;
+    Some(squared)
+}
+
+/// Step 1 on a strip of columns, given as one slice per row starting at column `x0` of a map
+/// `w` wide: down for the nearest source above, up for the nearest below. `None` when told to
+/// stop.
+fn vertical(
+    strip: &mut [&mut [u32]],
+    w: usize,
+    x0: usize,
+    is_source: &impl Fn(usize) -> bool,
+    mut should_stop: impl FnMut() -> bool,
+) -> Option<()> {
+    let width = strip.first().map_or(0, |row| row.len());
+    let mut nearest = vec![NO_SOURCE; width];
+    for (y, row) in strip.iter_mut().enumerate() {
+        if y % ROWS_PER_POLL == 0 && should_stop() {
+            return None;
+        }
+        let base = y * w + x0;
+        for (i, (d, above)) in row.iter_mut().zip(&mut nearest).enumerate() {
+            *above = if is_source(base + i) {
+                0
+            } else {
+                above.saturating_add(1)
+            };
+            *d = *above;
+        }
+    }
+    nearest.fill(NO_SOURCE);
+    for (y, row) in strip.iter_mut().enumerate().rev() {
+        if y % ROWS_PER_POLL == 0 && should_stop() {
+            return None;
+        }
+        join_below(row, &mut nearest);
+    }
+    Some(())
+}
+
+/// Step 2 on whole rows of a map `w` wide. `None` when told to stop.
+fn horizontal(rows: &mut [u32], w: usize, mut should_stop: impl FnMut() -> bool) -> Option<()> {
+    let mut envelope = Envelope::with_capacity(w);
+    for (y, row) in rows.chunks_exact_mut(w.max(1)).enumerate() {
+        if y % ROWS_PER_POLL == 0 && should_stop() {
+            return None;
+        }
+        envelope.transform_row(row);
+    }
+    Some(())
+}
+
+/// Going up the map: `below` (the distance to the nearest source below each cell of the row
+/// underneath) moves up one row and joins the row's own distances from above.
+#[inline]
+fn join_below(row: &mut [u32], below: &mut [u32]) {
+    for (d, b) in row.iter_mut().zip(below) {
+        *b = if *d == 0 { 0 } else { b.saturating_add(1) };
+        *d = (*d).min(*b);
     }
 }
 
@@ -311,6 +431,36 @@ mod tests {
                     .unwrap_or(u32::MAX)
             })
             .collect()
+    }
+
+    #[test]
+    fn two_threads_give_the_one_pass_result() {
+        let mut rng = SplitMix64::new(11);
+        for (w, h, percent) in [
+            (1, 1, 50),
+            (3, 1, 50),
+            (1, 5, 50),
+            (37, 23, 3),
+            (64, 65, 30),
+        ] {
+            let sources: Vec<bool> = (0..w * h).map(|_| rng.next_u64() % 100 < percent).collect();
+            let source = |i: usize| sources[i];
+            let one = in_one_pass(w, h, &source, &mut || false).unwrap();
+            let two = in_two_halves(w, h, &source, &mut || false).unwrap();
+            assert_eq!(one, two, "{w} x {h}");
+            assert_eq!(one, brute_force(w as u32, h as u32, &sources), "{w} x {h}");
+        }
+        let none = |_: usize| false;
+        assert_eq!(
+            in_two_halves(4, 4, &none, &mut || false).unwrap(),
+            vec![NO_SOURCE; 16]
+        );
+        let mut polls = 0;
+        let stopped = in_two_halves(64, 64, &none, &mut || {
+            polls += 1;
+            polls > 3
+        });
+        assert!(stopped.is_none());
     }
 
     #[test]

@@ -20,6 +20,7 @@ mod map_data;
 mod nav2;
 mod nav2_export;
 mod nav2_yaml;
+mod page_buffer;
 mod parse;
 mod ros_grid;
 
@@ -36,6 +37,7 @@ pub use map_data::{
 pub use nav2::load_nav2;
 pub use nav2_export::{export_image, export_pixels, export_yaml, ExportMode, ImageKind};
 pub use nav2_yaml::{parse_map_yaml, MapYaml, Nav2Mode};
+pub use page_buffer::{PageBuffer, MAPPED_FROM_BYTES};
 pub use parse::{
     parse_cells, parse_movingai, parse_movingai_map, parse_rows, shorten, shorten_to, MapError,
     MapLimits, QUOTED_CHARS,

@@ -277,7 +277,7 @@ impl Search<'_> {
         let layer_offsets =
             Direction::ALL.map(|d| d.dy() as isize * width as isize + d.dx() as isize);
 
-        let labels = &mut scratch.costed;
+        let mut labels = scratch.costed.view();
         let open = &mut scratch.open;
         labels.open(start_index, labels.open_word(0), 0);
         let (sx, sy) = (self.start.x as usize + 1, self.start.y as usize + 1);

@@ -23,11 +23,22 @@
 //! - `dir` is the direction index (0..8) of the move that reached the cell, kept when it closes:
 //!   the path is read back from it.
 
-/// One generation's labels; see the module documentation for the layout.
+use crate::grid::PageBuffer;
+
+/// One generation's labels; see the module documentation for the layout. The array is a
+/// [`PageBuffer`], on huge pages when large; a search reads and writes it through the
+/// [`Labels`] view, which holds the slice.
 #[derive(Debug, Default)]
 pub(crate) struct CostedLabels {
     generation: u64,
-    words: Vec<u64>,
+    words: PageBuffer<u64>,
+}
+
+/// A search's access to the labels: the current generation and the words as a plain slice, so
+/// that the loop indexes memory directly.
+pub(crate) struct Labels<'a> {
+    generation: u64,
+    words: &'a mut [u64],
 }
 
 const DIRECTION_BITS: u32 = 3;
@@ -50,20 +61,50 @@ impl CostedLabels {
     /// Starts a query on `padded_len` cells: grows the array if needed, then a new generation.
     pub fn begin(&mut self, padded_len: usize) {
         if self.words.len() < padded_len {
-            self.words.resize(padded_len, 0);
+            // Fresh zeroes: every word reads as unseen in any generation, as before.
+            self.words = PageBuffer::zeroed(padded_len);
         }
         if self.generation == MAX_GENERATION {
-            self.words.fill(0);
+            self.words.as_mut_slice().fill(0);
             self.generation = 0;
         }
         self.generation += 1;
     }
 
+    /// The view a search works through.
+    pub fn view(&mut self) -> Labels<'_> {
+        Labels {
+            generation: self.generation,
+            words: self.words.as_mut_slice(),
+        }
+    }
+
+    /// The direction index of the move that reached a seen cell.
+    #[inline]
+    pub fn direction(&self, cell: usize) -> usize {
+        (self.words.as_slice()[cell] & DIRECTION_MASK) as usize
+    }
+
+    /// Whether the cell was closed in this generation; `false` past the array.
+    pub fn was_closed(&self, cell: usize) -> bool {
+        self.words.as_slice().get(cell).is_some_and(|&word| {
+            word >> GENERATION_SHIFT == self.generation
+                && (word >> DIRECTION_BITS) & CLOSED == CLOSED
+        })
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.words.memory_bytes()
+    }
+}
+
+impl Labels<'_> {
     /// The word of an open cell at `g`, direction bits clear: the candidate
     /// [`no_better`](Self::no_better) compares.
     #[inline(always)]
     pub fn open_word(&self, g: u64) -> u64 {
-        debug_assert!(g <= Self::MAX_G);
+        debug_assert!(g <= CostedLabels::MAX_G);
         self.generation << GENERATION_SHIFT | (OPEN_TOP - g) << DIRECTION_BITS
     }
 
@@ -97,22 +138,9 @@ impl CostedLabels {
     }
 
     /// The direction index of the move that reached a seen cell.
-    #[inline(always)]
+    #[cfg(test)]
     pub fn direction(&self, cell: usize) -> usize {
         (self.words[cell] & DIRECTION_MASK) as usize
-    }
-
-    /// Whether the cell was closed in this generation; `false` past the array.
-    pub fn was_closed(&self, cell: usize) -> bool {
-        self.words.get(cell).is_some_and(|&word| {
-            word >> GENERATION_SHIFT == self.generation
-                && (word >> DIRECTION_BITS) & CLOSED == CLOSED
-        })
-    }
-
-    /// Bytes held.
-    pub fn memory_bytes(&self) -> usize {
-        self.words.capacity() * Self::BYTES_PER_CELL
     }
 }
 
@@ -124,39 +152,60 @@ mod tests {
     fn one_comparison_tells_whether_a_neighbour_improves() {
         let mut labels = CostedLabels::default();
         labels.begin(4);
+        let mut view = labels.view();
         // Unseen: anything improves.
-        assert!(!labels.no_better(0, labels.open_word(CostedLabels::MAX_G)));
-        labels.open(0, labels.open_word(100), 7);
-        assert!(labels.no_better(0, labels.open_word(100)));
-        assert!(labels.no_better(0, labels.open_word(101)));
-        assert!(!labels.no_better(0, labels.open_word(99)));
-        assert_eq!((labels.open_g(0), labels.direction(0)), (Some(100), 7));
+        assert!(!view.no_better(0, view.open_word(CostedLabels::MAX_G)));
+        view.open(0, view.open_word(100), 7);
+        assert!(view.no_better(0, view.open_word(100)));
+        assert!(view.no_better(0, view.open_word(101)));
+        assert!(!view.no_better(0, view.open_word(99)));
+        assert_eq!((view.open_g(0), view.direction(0)), (Some(100), 7));
         assert!(!labels.was_closed(0));
-        labels.close(0);
-        assert!(labels.no_better(0, labels.open_word(0)));
-        assert_eq!((labels.open_g(0), labels.direction(0)), (None, 7));
-        assert!(labels.was_closed(0) && !labels.was_closed(1) && !labels.was_closed(9));
+        let mut view = labels.view();
+        view.close(0);
+        assert!(view.no_better(0, view.open_word(0)));
+        assert_eq!((view.open_g(0), view.direction(0)), (None, 7));
         // The start: open at g = 0, distinct from closed.
-        labels.open(1, labels.open_word(0), 0);
-        assert_eq!(labels.open_g(1), Some(0));
+        view.open(1, view.open_word(0), 0);
+        assert_eq!(view.open_g(1), Some(0));
+        assert_eq!(labels.direction(0), 7);
+        assert!(labels.was_closed(0) && !labels.was_closed(1) && !labels.was_closed(9));
         // A new generation forgets everything.
         labels.begin(4);
-        assert!(!labels.no_better(0, labels.open_word(CostedLabels::MAX_G)));
         assert!(!labels.was_closed(0));
+        let view = labels.view();
+        assert!(!view.no_better(0, view.open_word(CostedLabels::MAX_G)));
     }
 
     #[test]
     fn the_array_is_zeroed_when_the_generation_wraps() {
         let mut labels = CostedLabels::default();
         labels.begin(2);
-        labels.open(0, labels.open_word(5), 1);
-        labels.close(0);
+        let mut view = labels.view();
+        view.open(0, view.open_word(5), 1);
+        view.close(0);
         for _ in 0..MAX_GENERATION {
             labels.begin(2);
         }
         // The generation is 1 again: an unzeroed word would read as closed.
         assert_eq!(labels.generation, 1);
         assert!(!labels.was_closed(0));
-        assert!(!labels.no_better(0, labels.open_word(CostedLabels::MAX_G)));
+        let view = labels.view();
+        assert!(!view.no_better(0, view.open_word(CostedLabels::MAX_G)));
+    }
+
+    #[test]
+    fn a_large_map_gets_its_labels_mapped_and_a_growing_one_starts_unseen() {
+        let mut labels = CostedLabels::default();
+        labels.begin(10);
+        let mut view = labels.view();
+        view.open(3, view.open_word(1), 2);
+        view.close(3);
+        let large = crate::grid::MAPPED_FROM_BYTES / CostedLabels::BYTES_PER_CELL;
+        labels.begin(large);
+        assert!(labels.words.is_mapped());
+        assert!(!labels.was_closed(3));
+        let view = labels.view();
+        assert!(!view.no_better(3, view.open_word(CostedLabels::MAX_G)));
     }
 }

@@ -183,7 +183,7 @@ impl<'a> Trees<'a> {
         let kind = Direction::ALL.map(|d| usize::from(d.is_diagonal()));
         let reverse = self.orientation == Orientation::Reverse;
         let root = grid.padded_index(root);
-        let labels = &mut scratch.costed;
+        let mut labels = scratch.costed.view();
         let open = &mut scratch.open;
         labels.open(root, labels.open_word(0), 0);
         open.push_key(0, root as u32);

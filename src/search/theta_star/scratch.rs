@@ -6,6 +6,7 @@
 //! cache line per cell beats three arrays.
 
 use super::open_heap::OpenHeap;
+use crate::grid::PageBuffer;
 use std::cmp::Ordering;
 
 /// Bit set when the cell has been expanded.
@@ -16,7 +17,10 @@ const VERIFIED: u32 = 2;
 const GENERATION_SHIFT: u32 = 2;
 const MAX_GENERATION: u32 = u32::MAX >> GENERATION_SHIFT;
 
-#[derive(Debug, Clone, Copy, Default)]
+/// `repr(C)` and without padding, so that it is [`Pod`](bytemuck::Pod): the records live in a
+/// [`PageBuffer`], on huge pages when large.
+#[derive(Debug, Clone, Copy, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 struct Node {
     g: f64,
     parent: u32,
@@ -64,7 +68,7 @@ impl Ord for Open {
 #[derive(Debug, Default)]
 pub struct ThetaScratch {
     generation: u32,
-    nodes: Vec<Node>,
+    nodes: PageBuffer<Node>,
     pub(super) open: OpenHeap,
 }
 
@@ -77,10 +81,14 @@ impl ThetaScratch {
     /// larger map comes along, and zeroes the stamps only when the generation wraps.
     pub(super) fn begin(&mut self, padded_len: usize) {
         if self.nodes.len() < padded_len {
-            self.nodes.resize(padded_len, Node::default());
+            // Fresh zeroes: stamp 0 is unseen in every generation, as the old records were.
+            self.nodes = PageBuffer::zeroed(padded_len);
         }
         if self.generation == MAX_GENERATION {
-            self.nodes.iter_mut().for_each(|n| n.stamp = 0);
+            self.nodes
+                .as_mut_slice()
+                .iter_mut()
+                .for_each(|n| n.stamp = 0);
             self.generation = 0;
         }
         self.generation += 1;
@@ -89,41 +97,40 @@ impl ThetaScratch {
 
     /// Bytes held by the records and the open list.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node>()
-            + self.open.capacity() * std::mem::size_of::<Open>()
+        self.nodes.memory_bytes() + self.open.capacity() * std::mem::size_of::<Open>()
     }
 
     #[inline(always)]
     pub(super) fn is_seen(&self, cell: usize) -> bool {
-        self.nodes[cell].stamp >> GENERATION_SHIFT == self.generation
+        self.nodes.as_slice()[cell].stamp >> GENERATION_SHIFT == self.generation
     }
 
     #[inline(always)]
     pub(super) fn is_closed(&self, cell: usize) -> bool {
-        self.nodes[cell].stamp == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
+        self.nodes.as_slice()[cell].stamp == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
     }
 
     #[inline(always)]
     pub(super) fn is_verified(&self, cell: usize) -> bool {
-        self.nodes[cell].stamp & VERIFIED != 0
+        self.nodes.as_slice()[cell].stamp & VERIFIED != 0
     }
 
     /// The cost of a seen cell: exact once verified, a lower bound before.
     #[inline(always)]
     pub(super) fn g(&self, cell: usize) -> f64 {
-        self.nodes[cell].g
+        self.nodes.as_slice()[cell].g
     }
 
     #[inline(always)]
     pub(super) fn parent(&self, cell: usize) -> usize {
-        self.nodes[cell].parent as usize
+        self.nodes.as_slice()[cell].parent as usize
     }
 
     /// Records a (better) cost and parent for an open cell.
     #[inline(always)]
     pub(super) fn reach(&mut self, cell: usize, g: f64, parent: usize, verified: bool) {
         let flag = if verified { VERIFIED } else { 0 };
-        self.nodes[cell] = Node {
+        self.nodes.as_mut_slice()[cell] = Node {
             g,
             parent: parent as u32,
             stamp: self.generation << GENERATION_SHIFT | flag,
@@ -133,7 +140,7 @@ impl ThetaScratch {
     /// Marks a verified cell as expanded.
     #[inline(always)]
     pub(super) fn close(&mut self, cell: usize) {
-        self.nodes[cell].stamp |= CLOSED;
+        self.nodes.as_mut_slice()[cell].stamp |= CLOSED;
     }
 
     /// Makes the next [`begin`](Self::begin) wrap the generation.

@@ -141,6 +141,14 @@ fn report(label: &str, mut times: Vec<f64>, mut expanded: Vec<f64>, mut lengths:
     );
 }
 
+/// The time this thread has spent on a CPU (`/proc/thread-self/schedstat`, Linux): summed over
+/// all pairs it is much closer to what they take alone than the wall clock on a loaded machine.
+fn cpu_time() -> Duration {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    let nanos = stat.split_whitespace().next().and_then(|n| n.parse().ok());
+    Duration::from_nanos(nanos.unwrap_or(0))
+}
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -158,6 +166,7 @@ impl Case<'_> {
     fn run(&self, label: &str, scratch: &mut ThetaScratch) {
         let (mut times, mut expanded, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
         let mut digest = DefaultHasher::new();
+        let cpu_before = cpu_time();
         for &(start, goal) in self.pairs {
             let mut counts = Counts::default();
             let began = Instant::now();
@@ -186,7 +195,13 @@ impl Case<'_> {
             }
         }
         let total: f64 = expanded.iter().sum();
+        let wall: f64 = times.iter().sum();
         report(label, times, expanded, lengths);
+        println!(
+            "{:<34} all pairs: {wall:.1} ms wall, {:.1} ms on a CPU",
+            "",
+            ms(cpu_time() - cpu_before)
+        );
         println!(
             "{:<34} paths digest {:016x}, {total} expansions in all",
             "",
