@@ -178,6 +178,11 @@ pub struct ServeConfig {
     /// Log format.
     #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+    /// One INFO line per request (method, route, status, error code, latency; map, algorithm
+    /// and expanded nodes for plans); `--access-log=false` turns it off.
+    #[arg(long, env = "GRIDPLAN_ACCESS_LOG", default_value_t = true, num_args = 0..=1,
+          default_missing_value = "true", action = clap::ArgAction::Set)]
+    pub access_log: bool,
     /// Folder that keeps uploaded maps across restarts: each upload is written there durably
     /// before it is answered 201, and every map in it is reloaded at start-up. Without it
     /// (the default, [`DEFAULT_DATA_DIR`]) the service is a pure cache and a restart forgets
@@ -244,6 +249,7 @@ impl Default for ServeConfig {
             shutdown_grace_ms: DEFAULT_SHUTDOWN_GRACE_MS,
 
             log_format: LogFormat::Text,
+            access_log: true,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
 
             // Access control.

@@ -249,6 +249,17 @@ pub struct PlanPool {
     workers: usize,
     /// The slots batch items take before they are queued.
     batch_lane: BatchLane,
+    /// Jobs refused, for the metrics: `[queue full, queue wait over]`.
+    rejected: Arc<[AtomicUsize; 2]>,
+}
+
+/// Jobs a [`PlanPool`] refused with [`ExecError::Overloaded`] since it started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rejected {
+    /// Refused at once: every worker busy and the queue full.
+    pub queue_full: usize,
+    /// Queued, but not started within the queue timeout (and never run).
+    pub queue_timeout: usize,
 }
 
 /// The slots that bound how many batch jobs are queued or running at once (see the module
@@ -307,6 +318,21 @@ impl PlanPool {
             queue_timeout: Duration::MAX,
             workers: workers.max(1),
             batch_lane: BatchLane(Arc::new(tokio::sync::Semaphore::new(2 * workers.max(1)))),
+            rejected: Arc::default(),
+        }
+    }
+
+    /// Jobs waiting for a worker right now (the queue depth; [`Self::in_flight`] adds the
+    /// running ones). Takes the queue's lock: for the metrics, not for every job.
+    pub fn queued(&self) -> usize {
+        self.queue.0.lock().jobs.len()
+    }
+
+    /// Jobs refused so far, by reason.
+    pub fn rejected(&self) -> Rejected {
+        Rejected {
+            queue_full: self.rejected[0].load(Ordering::Relaxed),
+            queue_timeout: self.rejected[1].load(Ordering::Relaxed),
         }
     }
 
@@ -430,6 +456,7 @@ impl PlanPool {
         self.in_flight.fetch_add(1, Ordering::Relaxed);
         if !self.queue.0.try_push(job) {
             self.in_flight.fetch_sub(1, Ordering::Relaxed);
+            self.rejected[0].fetch_add(1, Ordering::Relaxed);
             return Err(ExecError::Overloaded);
         }
         let _cancel_on_drop = CancelOnDrop(cancel);
@@ -441,7 +468,11 @@ impl PlanPool {
             }
         };
         match waited {
-            Ok(_) => Err(ExecError::Overloaded), // never started, and now never will
+            Ok(_) => {
+                // Never started, and now never will.
+                self.rejected[1].fetch_add(1, Ordering::Relaxed);
+                Err(ExecError::Overloaded)
+            }
             Err(_) => answer.await.map_err(|_| ExecError::WorkerFailed), // started in time
         }
     }

@@ -115,6 +115,12 @@ async fn overload_sheds_with_503_and_every_request_completes() {
         samples["gridplan_rejections_total{reason=\"overloaded\"}"],
         overloaded as f64
     );
+    // Each refused by the planning pool: at once, or after waiting its queue timeout.
+    assert_eq!(
+        samples["gridplan_plans_rejected_total{reason=\"queue_full\"}"]
+            + samples["gridplan_plans_rejected_total{reason=\"queue_timeout\"}"],
+        overloaded as f64
+    );
     // The pool is free again.
     let small = api.upload(&demo()).await;
     api.plan(&json!({"map_id": small, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 2}}))

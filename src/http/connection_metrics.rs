@@ -2,7 +2,10 @@
 //! ([`crate::server`]), read here, so that an operator sees connections pile up, evictions and
 //! timeouts before clients notice.
 
-use std::fmt::Write;
+use prometheus_client::collector::Collector;
+use prometheus_client::encoding::{DescriptorEncoder, EncodeMetric};
+use prometheus_client::metrics::counter::ConstCounter;
+use prometheus_client::metrics::gauge::ConstGauge;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Why the server closed a connection itself (clients closing theirs are not counted).
@@ -83,21 +86,55 @@ impl ConnectionMetrics {
     pub fn open(&self) -> u64 {
         self.open.load(Ordering::Relaxed)
     }
+}
 
-    /// Appends the exposition text of the counters to `out`.
-    pub fn render(&self, out: &mut String) {
-        let _ = writeln!(out, "# HELP gridplan_connections_open Client connections open.\n# TYPE gridplan_connections_open gauge\ngridplan_connections_open {}", self.open());
-        let _ = writeln!(out, "# HELP gridplan_connections_waiting Open connections waiting for a request head (kept alive, or a head still arriving): the first evicted at the connection limit.\n# TYPE gridplan_connections_waiting gauge\ngridplan_connections_waiting {}", self.waiting.load(Ordering::Relaxed));
-        let _ = writeln!(out, "# HELP gridplan_connections_accepted_total Client connections accepted.\n# TYPE gridplan_connections_accepted_total counter\ngridplan_connections_accepted_total {}", self.accepted.load(Ordering::Relaxed));
-        let _ = writeln!(out, "# HELP gridplan_connections_closed_total Connections the server closed itself, by reason.\n# TYPE gridplan_connections_closed_total counter");
+/// Read when `/metrics` is scraped.
+impl Collector for ConnectionMetrics {
+    fn encode(&self, mut encoder: DescriptorEncoder) -> Result<(), std::fmt::Error> {
+        let gauges = [
+            ("gridplan_connections_open", "Client connections open", self.open()),
+            (
+                "gridplan_connections_waiting",
+                "Open connections waiting for a request head (kept alive, or a head still arriving): the first evicted at the connection limit",
+                self.waiting.load(Ordering::Relaxed),
+            ),
+        ];
+        for (name, help, value) in gauges {
+            let gauge = ConstGauge::new(value as i64);
+            gauge.encode(encoder.encode_descriptor(name, help, None, gauge.metric_type())?)?;
+        }
+        let counters = [
+            (
+                "gridplan_connections_accepted",
+                "Client connections accepted",
+                &self.accepted,
+            ),
+            (
+                "gridplan_accept_errors",
+                "Failed accepts other than the peer's doing, such as running out of file descriptors",
+                &self.accept_errors,
+            ),
+        ];
+        for (name, help, value) in counters {
+            let counter = ConstCounter::new(value.load(Ordering::Relaxed));
+            counter.encode(encoder.encode_descriptor(
+                name,
+                help,
+                None,
+                counter.metric_type(),
+            )?)?;
+        }
+        let mut closed = encoder.encode_descriptor(
+            "gridplan_connections_closed",
+            "Connections the server closed itself, by reason",
+            None,
+            ConstCounter::new(0u64).metric_type(),
+        )?;
         for reason in CloseReason::ALL {
             let n = self.closed[reason as usize].load(Ordering::Relaxed);
-            let _ = writeln!(
-                out,
-                "gridplan_connections_closed_total{{reason=\"{}\"}} {n}",
-                reason.label()
-            );
+            let labels = [("reason", reason.label())];
+            ConstCounter::new(n).encode(closed.encode_family(&labels)?)?;
         }
-        let _ = writeln!(out, "# HELP gridplan_accept_errors_total Failed accepts other than the peer's doing, such as running out of file descriptors.\n# TYPE gridplan_accept_errors_total counter\ngridplan_accept_errors_total {}", self.accept_errors.load(Ordering::Relaxed));
+        Ok(())
     }
 }

@@ -3,6 +3,7 @@
 //! Handlers extract and validate, call the core through [`crate::exec`], and map the result to
 //! wire types; nothing below this module knows about HTTP.
 
+pub mod access_log;
 pub mod auth;
 mod batch;
 mod body;
@@ -24,6 +25,7 @@ pub mod plan;
 mod plan_items;
 pub mod plan_request;
 pub mod plan_response;
+pub mod process_metrics;
 pub mod rate_limit;
 mod request_id;
 pub mod types;
@@ -52,6 +54,7 @@ use std::net::SocketAddr;
 use std::ops::Deref;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Instant;
 use tower::util::BoxCloneSyncService;
 use tower::ServiceBuilder;
 use tower_http::cors::{AllowOrigin, CorsLayer};
@@ -67,7 +70,8 @@ pub struct App {
     pub store: Arc<MapStore>,
     /// The planning workers.
     pub pool: PlanPool,
-    /// Request and search counters.
+    /// Request, search, connection and process metrics: the one registry `/metrics` renders
+    /// (more metrics are registered in [`metrics::Metrics::new`]).
     pub metrics: metrics::Metrics,
     /// Set once the preloaded maps are in; `/readyz` reports it.
     pub ready: AtomicBool,
@@ -114,12 +118,13 @@ impl AppState {
         let pool = PlanPool::new(config.workers(), config.plan_queue)
             .with_max_scratch_bytes(config.max_scratch_bytes)
             .with_queue_timeout(std::time::Duration::from_millis(config.queue_timeout_ms));
+        let store = Arc::new(MapStore::new(config.cache_bytes));
         Ok(Self(Arc::new(App {
             keys,
             rate_limiter,
-            store: Arc::new(MapStore::new(config.cache_bytes)),
+            metrics: metrics::Metrics::new(store.clone(), pool.clone()),
+            store,
             pool,
-            metrics: metrics::Metrics::default(),
             ready: AtomicBool::new(false),
             shutting_down: AtomicBool::new(false),
             config,
@@ -194,11 +199,10 @@ pub fn router(state: AppState) -> AppService {
         ))
         .layer(PropagateRequestIdLayer::new(request_id::HEADER))
         .layer(
-            // The per-request line is DEBUG: at thousands of plans a second an INFO access log
-            // costs more CPU than the search (formatting plus a write per request) and floods
-            // the log; `/metrics` counts every answer instead. Server errors are still logged
-            // at ERROR by the failure hook, and `RUST_LOG=info,tower_http=debug` brings the access
-            // log back.
+            // tower-http's own per-request line stays at DEBUG: the access line of
+            // `gate_and_count` ([`access_log`]) is the INFO one, with the matched route, the
+            // error code and the plan's fields. Server errors are logged at ERROR by the failure
+            // hook.
             TraceLayer::new_for_http()
                 .make_span_with(request_id::make_span)
                 .on_response(DefaultOnResponse::new().level(tracing::Level::DEBUG))
@@ -211,18 +215,45 @@ pub fn router(state: AppState) -> AppService {
 }
 
 /// Refuses new requests once shutdown has begun, heads over our [`limits`], and those that do
-/// not pass the access checks ([`admit`]), and counts every answer by matched route, method,
-/// status and error code.
+/// not pass the access checks ([`admit`]); counts every answer by matched route, method,
+/// status and error code, times it, and writes its [`access_log`] line.
 async fn gate_and_count(State(state): State<AppState>, request: Request, next: Next) -> Response {
+    let started = Instant::now();
     // Cheap clones: the matched path is an `Arc<str>`, a standard method a small enum.
     let route = request.extensions().get::<MatchedPath>().cloned();
     let method = request.method().clone();
-    let response = if state.shutting_down.load(Ordering::Relaxed) {
+    let access = state.config.access_log
+        && tracing::enabled!(target: access_log::TARGET, tracing::Level::INFO);
+    let (response, note) = if access {
+        // Set by the request-id layer outside; a header value clones by reference count.
+        let id = request.headers().get(request_id::HEADER).cloned();
+        let (response, note) = access_log::with_note(gate(&state, &route, request, next)).await;
+        (response, Some((id, note)))
+    } else {
+        (gate(&state, &route, request, next).await, None)
+    };
+    let latency = started.elapsed();
+    let route = route.as_ref().map_or("unmatched", |p| p.as_str());
+    state.metrics.count(route, &method, &response, latency);
+    if let Some((id, note)) = note {
+        access_log::log(id.as_ref(), &method, route, &response, latency, &note);
+    }
+    response
+}
+
+/// The gates of [`gate_and_count`], then the handler.
+async fn gate(
+    state: &AppState,
+    route: &Option<MatchedPath>,
+    request: Request,
+    next: Next,
+) -> Response {
+    if state.shutting_down.load(Ordering::Relaxed) {
         ApiError::ShuttingDown.into_response()
     } else if let Err(refused) = limits::check_head(&request) {
         refused.into_response()
     } else {
-        match admit(&state, route.as_ref().map(|p| p.as_str()), request) {
+        match admit(state, route.as_ref().map(|p| p.as_str()), request) {
             Ok((request, Some(name))) => {
                 // The key's name (never the key) goes into every log line of the request.
                 let span = tracing::info_span!("key", key = %name);
@@ -231,10 +262,7 @@ async fn gate_and_count(State(state): State<AppState>, request: Request, next: N
             Ok((request, None)) => next.run(request).await,
             Err(refused) => refused.into_response(),
         }
-    };
-    let route = route.as_ref().map_or("unmatched", |p| p.as_str());
-    state.metrics.count(route, &method, &response);
-    response
+    }
 }
 
 /// The access checks: a key of the role the route needs (with `--api-keys`), then the client's

@@ -110,6 +110,10 @@ pub(super) async fn plan_request(
         Some(map) => map.clone(),
         None => locate_map(state, &mut request).await?,
     };
+    super::access_log::note_map(match &located {
+        Located::Stored(map) => Some(&map.id),
+        Located::Inline(_) => None,
+    });
     let geometry = located.geometry();
     let mask = match costs.keepout_mask() {
         Some(id) => Some(keepout_mask(state, id, &located).await?),
@@ -265,6 +269,7 @@ impl Answer<'_> {
             self.state
                 .metrics
                 .observe_search(query.algorithm.name(), stats);
+            super::access_log::note_search(query.algorithm.name(), stats.counts.expanded);
         }
     }
 }

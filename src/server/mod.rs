@@ -30,21 +30,40 @@ use std::time::Duration;
 use tokio::net::TcpListener;
 
 /// Installs the global tracing subscriber: human-readable lines or JSON, filtered by `RUST_LOG`
-/// (default `info`).
+/// (default `info`), on standard output.
 ///
 /// Text lines are coloured only on a terminal: in a file or a log collector the escape codes
 /// are noise, and formatting them is a third of the cost of each request's span.
 pub fn init_tracing(format: LogFormat) {
     use std::io::IsTerminal;
-    use tracing_subscriber::EnvFilter;
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let ansi = std::io::stdout().is_terminal();
+    // `try_init` also forwards the `log` crate's records, as `fmt().try_init()` did.
+    use tracing_subscriber::util::SubscriberInitExt;
+    let _ = log_subscriber(format, filter, std::io::stdout, ansi).try_init();
+}
+
+/// The subscriber [`init_tracing`] installs, writing to `writer`: tests read the very lines the
+/// server writes. In JSON each event's fields are top-level keys (`flatten_event`), beside
+/// `timestamp`, `level`, `target` and the spans.
+pub fn log_subscriber<W>(
+    format: LogFormat,
+    filter: tracing_subscriber::EnvFilter,
+    writer: W,
+    ansi: bool,
+) -> Box<dyn tracing::Subscriber + Send + Sync>
+where
+    W: for<'w> tracing_subscriber::fmt::MakeWriter<'w> + Send + Sync + 'static,
+{
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
-        .with_ansi(std::io::stdout().is_terminal());
-    let _ = match format {
-        LogFormat::Text => builder.try_init(),
-        LogFormat::Json => builder.json().flatten_event(true).try_init(),
-    };
+        .with_writer(writer)
+        .with_ansi(ansi);
+    match format {
+        LogFormat::Text => Box::new(builder.finish()),
+        LogFormat::Json => Box::new(builder.json().flatten_event(true).finish()),
+    }
 }
 
 /// Serves `state` on `listener` until `shutdown` completes.

@@ -71,8 +71,17 @@ pub fn path_cells(path: &Value) -> Vec<(i64, i64)> {
         .collect()
 }
 
-/// Samples of a Prometheus text exposition: `name{labels}` → value. Panics on a malformed line.
+/// The exposition text read by a strict Prometheus text-format parser
+/// (`prom_text_format_parser`), which refuses any line it does not understand.
+pub fn scrape_metrics(text: &str) -> prom_text_format_parser::Scrape {
+    prom_text_format_parser::Scrape::parse(text)
+        .unwrap_or_else(|e| panic!("not Prometheus text ({e:?}):\n{text}"))
+}
+
+/// Samples of a Prometheus text exposition: `name{labels}` → value, the labels as the server
+/// wrote them. The text must first pass [`scrape_metrics`]; panics on a malformed line.
 pub fn parse_metrics(text: &str) -> BTreeMap<String, f64> {
+    let scrape = scrape_metrics(text);
     let mut samples = BTreeMap::new();
     for line in text.lines() {
         if line.is_empty() || line.starts_with('#') {
@@ -85,11 +94,13 @@ pub fn parse_metrics(text: &str) -> BTreeMap<String, f64> {
             .parse()
             .unwrap_or_else(|_| panic!("malformed value in {line:?}"));
         assert!(
-            series.starts_with("gridplan_"),
-            "metric without the gridplan_ prefix: {line:?}"
+            series.starts_with("gridplan_") || series.starts_with("process_"),
+            "metric without the gridplan_ (or standard process_) prefix: {line:?}"
         );
         let previous = samples.insert(series.to_string(), value);
         assert!(previous.is_none(), "duplicate series {series}");
     }
+    let parsed: usize = scrape.metrics.iter().map(|m| m.samples.len()).sum();
+    assert_eq!(parsed, samples.len(), "the parser and the lines disagree");
     samples
 }
