@@ -85,6 +85,25 @@ pub enum Command {
     Loadtest(LoadtestArgs),
     /// Print the OpenAPI document.
     Openapi,
+    /// Ask a running server whether it is ready (`GET /readyz`): exit 0 when it answers 200,
+    /// 1 otherwise. The container's `HEALTHCHECK`, which needs no `curl` in the image.
+    Healthcheck(HealthcheckArgs),
+}
+
+/// Arguments of `gridplan healthcheck`.
+#[derive(Debug, Clone, Args)]
+pub struct HealthcheckArgs {
+    /// The server's address: the same variable as `serve --addr`, so that inside the container
+    /// it finds the server the image starts; an unspecified address (`0.0.0.0`, `::`) means
+    /// this host's loopback.
+    #[arg(long, env = "GRIDPLAN_ADDR", default_value = DEFAULT_ADDR)]
+    pub addr: SocketAddr,
+    /// The path to ask.
+    #[arg(long, default_value = "/readyz")]
+    pub path: String,
+    /// How long to wait for the whole answer, in milliseconds.
+    #[arg(long, default_value_t = 2000)]
+    pub timeout_ms: u64,
 }
 
 /// Log output format.

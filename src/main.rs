@@ -36,6 +36,13 @@ fn main() -> ExitCode {
             Ok(false) => ExitCode::from(1),
             Err(e) => fail(&e),
         },
+        Some(Command::Healthcheck(args)) => match gridplan::cli::run_healthcheck(&args) {
+            Ok(_) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("gridplan healthcheck: {e}");
+                ExitCode::from(1)
+            }
+        },
         Some(Command::Openapi) => {
             gridplan::cli::print_line(
                 gridplan::http::openapi::document_json().trim_end_matches('\n'),

@@ -1,10 +1,12 @@
-//! The non-server subcommands: `scen`, `plan`, `paper`, `maps` and `loadtest`.
+//! The non-server subcommands: `scen`, `plan`, `paper`, `maps`, `loadtest` and `healthcheck`.
 
+mod healthcheck;
 mod loadtest;
 mod paper;
 mod plan;
 mod scen;
 
+pub use healthcheck::run_healthcheck;
 pub use loadtest::run_loadtest;
 pub use paper::run_paper;
 pub use plan::run_plan;
