@@ -164,3 +164,22 @@ fn scen_takes_the_same_flags() {
     assert!(message.contains("jps"), "{message}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A reader that goes away (`gridplan plan … | head -c1`) ends the command quietly with success,
+/// as Unix tools do, not with a panic on the broken pipe (exit 101).
+#[test]
+fn plan_exits_quietly_when_the_reader_goes_away() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gridplan"))
+        .args(["plan", MAP, "--start", "0,0", "--goal", "49,49"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("running gridplan");
+    // Close the pipe's only reader before the plan is printed: the write fails with EPIPE.
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("waiting for gridplan");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "nothing on stderr: {stderr}");
+}

@@ -66,7 +66,7 @@ fn plan_json(query: &Query, plan: &Plan, received: Instant) -> Value {
         "inflection_nodes": plan.inflection_nodes,
         "expanded_nodes": plan.stats.counts.expanded,
         "generated_nodes": plan.stats.counts.generated,
-        "search_time_us": plan.stats.search_time.as_secs_f64() * 1e6,
+        "search_time_us": round_micros(plan.stats.search_time.as_secs_f64() * 1e6),
         "fallback_used": plan.fallback_used,
     });
     let optional = [
@@ -110,7 +110,7 @@ fn plan_json(query: &Query, plan: &Plan, received: Instant) -> Value {
             ("smoothed", curve),
         ],
     );
-    stats["total_time_us"] = json!(received.elapsed().as_secs_f64() * 1e6);
+    stats["total_time_us"] = json!(round_micros(received.elapsed().as_secs_f64() * 1e6));
     body["stats"] = stats;
     body
 }
@@ -123,6 +123,12 @@ fn insert_some<const N: usize>(object: &mut Value, entries: [(&str, Option<Value
             map.insert(key.to_string(), value);
         }
     }
+}
+
+/// Microseconds rounded to 0.1 µs, as the server sends every `*_time_us` (no float noise such
+/// as `186.39399999999998`).
+fn round_micros(us: f64) -> f64 {
+    (us * 10.0).round() / 10.0
 }
 
 #[cfg(test)]

@@ -196,6 +196,7 @@ pub async fn create_batch(
         stats.search_time_us += answer.search_time_us;
     }
     stats.failed = count - stats.succeeded;
+    stats.search_time_us = super::plan_response::round_micros(stats.search_time_us);
     stats.total_time_us = micros(received.elapsed());
     out.extend_from_slice(b"],\"stats\":");
     write_json(&mut out, &stats);

@@ -341,7 +341,11 @@ impl From<Change> for ChangeJson {
 impl From<PaperDelta> for CompareDelta {
     fn from(d: PaperDelta) -> Self {
         Self {
-            search_time_us: d.time_us.into(),
+            search_time_us: ChangeJson {
+                // A difference of two rounded times, rounded again (no float noise).
+                difference: super::plan_response::round_micros(d.time_us.difference),
+                percent: d.time_us.percent,
+            },
             path_cost: d.path_cost.into(),
             expanded_nodes: d.expanded_nodes.into(),
             path_nodes: d.path_nodes.into(),

@@ -37,6 +37,11 @@ pub struct ErrorBody {
     /// last via point reached, −1 when the first leg failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub last_reached_index: Option<i64>,
+    /// For `start_blocked`, `goal_blocked` and `via_blocked`: `inflated` when the cell is free
+    /// on the map and only the inflation (`inflate`, `robot_radius`) blocks it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = "inflated")]
+    pub reason: Option<&'static str>,
 }
 
 /// An error answer.
@@ -116,6 +121,15 @@ pub enum ApiError {
         message: String,
         /// Nav2's `last_reached_index`, for requests with via points.
         last_reached_index: Option<i64>,
+    },
+    /// 422 `start_blocked`, `goal_blocked` or `via_blocked` (the code given) with the reason
+    /// `inflated`: the point is a free cell of the map, blocked only by the inflation.
+    #[error("{message}")]
+    BlockedByInflation {
+        /// The code of the error it explains.
+        code: &'static str,
+        /// Names the point, says it is free on the map and how far the inflation reached.
+        message: String,
     },
     // Batches (`POST /plan/batch`).
     /// 413 `batch_too_large`: more items than `--max-batch`.
@@ -252,6 +266,7 @@ impl ApiError {
                 ..
             } => (S::UNPROCESSABLE_ENTITY, "via_blocked"),
             ApiError::MaskMismatch(_) => (S::UNPROCESSABLE_ENTITY, "mask_mismatch"),
+            ApiError::BlockedByInflation { code, .. } => (S::UNPROCESSABLE_ENTITY, *code),
             ApiError::Route { error, .. } => plan_status_and_code(error),
             ApiError::Plan(e) => plan_status_and_code(e),
             ApiError::BatchTooLarge { .. } => (S::PAYLOAD_TOO_LARGE, "batch_too_large"),
@@ -330,6 +345,7 @@ impl IntoResponse for ApiError {
             row,
             column,
             last_reached_index,
+            reason: matches!(self, ApiError::BlockedByInflation { .. }).then_some("inflated"),
         };
         let mut response = (status, Json(body)).into_response();
         response.extensions_mut().insert(ErrorCode(code));

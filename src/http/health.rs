@@ -61,6 +61,7 @@ pub async fn readyz(
                 row: None,
                 column: None,
                 last_reached_index: None,
+                reason: None,
             }),
         ))
     }

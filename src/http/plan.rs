@@ -7,6 +7,7 @@ use super::lookup::stored_map;
 use super::motion_request::{Itinerary, MotionRequest, Timing};
 pub use super::plan_request::CreatePlanRequest;
 use super::plan_request::{query_settings, RouteRequest};
+use super::plan_response::explain_inflated;
 pub use super::plan_response::{CurvePoint, LegJson, PlanResponse, PlanStats, RouteShape};
 use super::types::MapJson;
 use super::world::{Geometry, ToWorld};
@@ -133,6 +134,9 @@ pub(super) async fn plan_request(
         costs: costs.variant(&geometry, points.robot_radius, mask)?,
     };
     let route = points.route(query, &geometry)?;
+    let inflated_by = variant.inflate;
+    // The map before inflation, to tell a point the inflation blocked from a blocked cell.
+    let uninflated = (inflated_by > 0).then(|| located.clone());
     let source = located.source(state, variant)?;
     let answer = Answer {
         state,
@@ -142,11 +146,15 @@ pub(super) async fn plan_request(
         received,
         motion,
     };
-    if points.is_single_search() {
+    let answered = if points.is_single_search() {
         answer.plan(source, route.query).await
     } else {
         answer.route(source, route, &points).await
-    }
+    };
+    answered.map_err(|e| match &uninflated {
+        Some(map) => explain_inflated(e, map.prepared().grid(), inflated_by),
+        None => e,
+    })
 }
 
 /// Adapts the query to a cost layer: `jps` needs uniform costs (400 naming `astar`), so the

@@ -4,11 +4,13 @@
 //! A cell-frame plan without route features answers exactly as before: every field added
 //! since is skipped unless the request asked for what fills it.
 
+use super::error::ApiError;
 use super::motion_request::{Itinerary, ItineraryPoint};
 use super::types::{micros, Point};
 use super::world::{snap_json, Pose, RequestFrame, SnapJson, ToWorld};
+use crate::grid::Grid;
 use crate::route::RoutePlan;
-use crate::search::{Plan, Query};
+use crate::search::{Plan, PlanError, Query};
 use serde::Serialize;
 use std::time::Instant;
 use utoipa::ToSchema;
@@ -318,5 +320,59 @@ impl PlanResponse {
             + poses(&self.smoothed_world)
             + 64 * self.itinerary.as_ref().map_or(0, Vec::len)
             + legs
+    }
+}
+
+/// `us` microseconds rounded to 0.1 µs, as every `*_time_us` field is sent: the clock's
+/// nanoseconds past that are noise, and a sum of rounded times is rounded again, so that no
+/// answer shows `186.39399999999998`. serde_json then writes the shortest decimal of the
+/// result (`186.4`).
+pub fn round_micros(us: f64) -> f64 {
+    (us * 10.0).round() / 10.0
+}
+
+/// `error` explained when inflation caused it: a start, goal or via point that the search found
+/// blocked on the map inflated by `inflate` cells, but that is free on `map` itself, becomes
+/// [`ApiError::BlockedByInflation`] (the same code, with the reason `inflated` and a message
+/// saying so). Any other error is returned as it was.
+pub(super) fn explain_inflated(error: ApiError, map: &Grid, inflate: u32) -> ApiError {
+    if inflate == 0 {
+        return error;
+    }
+    let (plan_error, at_via, message) = match &error {
+        ApiError::Plan(e) => (e, false, None),
+        ApiError::Route {
+            error: e,
+            at_via,
+            message,
+            last_reached_index: _,
+        } => (e, *at_via, Some(message.as_str())),
+        _ => return error,
+    };
+    let (cell, what) = match plan_error {
+        PlanError::StartBlocked(cell) => (*cell, "start"),
+        PlanError::GoalBlocked(cell) if at_via => (*cell, "via point"),
+        PlanError::GoalBlocked(cell) => (*cell, "goal"),
+        _ => return error,
+    };
+    // With a tolerance, the message is about the cells around the point too.
+    if !map.is_free(cell) || message.is_some_and(|m| m.contains("tolerance")) {
+        return error;
+    }
+    let named = match message {
+        // A route's message names the via point (`via[1] (4, 2) is a blocked cell`).
+        Some(m) => m
+            .split(" is a blocked cell")
+            .next()
+            .unwrap_or(m)
+            .to_string(),
+        None => format!("{what} ({}, {})", cell.x, cell.y),
+    };
+    ApiError::BlockedByInflation {
+        code: error.code(),
+        message: format!(
+            "{named} is a free cell of the map, but within {inflate} cells of an obstacle: \
+             the inflation (`inflate` or `robot_radius`) blocks it"
+        ),
     }
 }

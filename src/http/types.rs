@@ -145,7 +145,8 @@ impl From<&SearchStats> for FailedSearchStats {
     }
 }
 
-/// A duration in microseconds, as every `*_time_us` field reports it.
+/// A duration in microseconds, as every `*_time_us` field reports it: rounded to 0.1 µs
+/// ([`super::plan_response::round_micros`]).
 pub(super) fn micros(d: Duration) -> f64 {
-    d.as_secs_f64() * 1e6
+    super::plan_response::round_micros(d.as_secs_f64() * 1e6)
 }

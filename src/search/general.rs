@@ -508,7 +508,6 @@ pub(crate) fn needed(query: &Query) -> bool {
         || query.turn_penalty.is_some()
         || query.bidirectional.is_some()
         || query.open_list != OpenListKind::Heap
-        || query.record_expanded
         || query.heuristic == Some(Heuristic::Manhattan)
             && query.neighborhood == Neighborhood::Eight
 }

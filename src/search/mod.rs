@@ -287,7 +287,7 @@ fn plan_view(
             stop,
             &mut counts,
         );
-        fast_result(outcome, counts, started)?
+        with_closed_cells(fast_result(outcome, counts, started)?, grid, scratch, query)
     } else {
         let moves = MoveTable::new(grid, query.neighborhood);
         let mut counts = Counts::default();
@@ -303,7 +303,7 @@ fn plan_view(
             stop,
             &mut counts,
         );
-        fast_result(outcome, counts, started)?
+        with_closed_cells(fast_result(outcome, counts, started)?, grid, scratch, query)
     };
     let previous = std::mem::replace(out, found.into_plan(grid, map.costs, query));
     // Keep the old path's memory for the next query.
@@ -357,6 +357,21 @@ fn fast_result(
         astar::Outcome::Exhausted => Err(PlanError::NoPath(stats)),
         astar::Outcome::Stopped(reason) => Err(stopped(reason, stats)),
     }
+}
+
+/// With `record_expanded` (a picture), the cells a fast A* closed, read back from its scratch
+/// after the search, so that the picture shows the very search the JSON answer reports: routing
+/// such queries to the general planner instead ran a search with other tie-breaking (127 244
+/// expanded cells pictured against 127 242 reported on Paris_1_512). Costs one pass over the
+/// map, only when a picture is drawn; the cells come in map order, not expansion order.
+fn with_closed_cells(mut found: Found, grid: &Grid, scratch: &Scratch, query: &Query) -> Found {
+    if query.record_expanded {
+        found.expanded_cells[0] = (0..grid.padded_len())
+            .filter(|&i| scratch.was_closed(i))
+            .map(|i| grid.cell_at(i))
+            .collect();
+    }
+    found
 }
 
 fn stopped(reason: StopReason, stats: SearchStats) -> PlanError {

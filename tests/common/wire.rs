@@ -24,7 +24,7 @@ pub fn assert_error_shape(body: &Value, code: &str) {
         "invalid_map" => &["row", "column"],
         // A failed leg of a route with via points says how far it got.
         "no_path" | "plan_timeout" | "cancelled" => &["stats", "last_reached_index"],
-        "start_blocked" | "goal_blocked" | "via_blocked" => &["last_reached_index"],
+        "start_blocked" | "goal_blocked" | "via_blocked" => &["last_reached_index", "reason"],
         _ => &[],
     };
     for key in obj.keys() {
@@ -46,6 +46,12 @@ pub fn assert_error_shape(body: &Value, code: &str) {
         if let Some(v) = obj.get(key) {
             assert!(v.is_u64(), "{key} must be a non-negative integer: {body}");
         }
+    }
+    if let Some(reason) = obj.get("reason") {
+        assert_eq!(
+            reason, "inflated",
+            "the one reason of a blocked point: {body}"
+        );
     }
     if let Some(v) = obj.get("last_reached_index") {
         assert!(
