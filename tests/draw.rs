@@ -210,9 +210,12 @@ fn a_full_picture_is_well_formed() {
         .unwrap();
     let path_use = svg.find(r##"<use href="#path" stroke="#d7191c""##).unwrap();
     assert!(curve_use < path_use, "raw path on top");
+    // Dashed over the curve, so that the two do not blend into one brown line.
     assert!(svg[path_use..].starts_with(
-        r##"<use href="#path" stroke="#d7191c" stroke-width="0.059" marker-start="url(#vertex)""##
+        r##"<use href="#path" stroke="#d7191c" stroke-width="0.059" stroke-dasharray=""##
     ));
+    assert!(svg[path_use..svg[path_use..].find('>').unwrap() + path_use]
+        .contains(r#"marker-start="url(#vertex)""#));
     let colours = [START, GOAL, FORWARD, BACKWARD, PATH, SMOOTHED];
     let distinct: std::collections::HashSet<_> = colours.iter().collect();
     assert_eq!(distinct.len(), colours.len());
@@ -308,7 +311,12 @@ fn titles_fit_the_picture() {
     let root = &short[..short.find('>').unwrap()];
     assert_eq!(attr(root, "width"), "416", "20-pixel cells and margins");
     let caption = element(&short, "caption").unwrap();
-    assert_eq!(attr(caption, "font-size"), "0.7", "14 px at 20 px per cell");
+    // The band is drawn 416 / 400 = 1.04 times larger than on the narrowest picture.
+    assert_eq!(
+        attr(caption, "font-size"),
+        "0.728",
+        "14 band px at 20 px per cell"
+    );
     assert!(!caption.contains("textLength"));
     let long = "x".repeat(200);
     let squeezed = svg(&Picture {
@@ -316,11 +324,11 @@ fn titles_fit_the_picture() {
         ..bare(&grid)
     });
     let caption = element(&squeezed, "caption").unwrap();
-    assert_eq!(attr(caption, "font-size"), "0.4", "shrunk to 8 px");
+    assert_eq!(attr(caption, "font-size"), "0.416", "shrunk to 8 band px");
     assert_eq!(
         attr(caption, "textLength"),
-        "20",
-        "the picture less its margins"
+        "19.968",
+        "the picture less its margins (8 band px each)"
     );
 }
 
@@ -415,7 +423,9 @@ fn a_512_map_with_60k_expanded_cells_stays_small() {
     // 3.125-pixel cells: a 3-pixel path (0.96 cells) on a 6-pixel white halo (1.92 cells),
     // 12-pixel endpoints (radius 1.92 cells).
     assert!(svg.contains(r##"<use href="#path" stroke="#fff" stroke-width="1.92"/>"##));
-    assert!(svg.contains(r##"<use href="#path" stroke="#d7191c" stroke-width="0.96"/>"##));
+    assert!(svg.contains(
+        r##"<use href="#path" stroke="#d7191c" stroke-width="0.96" stroke-dasharray="1.92 1.28"/>"##
+    ));
     let start = element(&svg, "start").unwrap();
     assert_eq!(attr(start, "r"), "1.92");
 }
@@ -473,12 +483,15 @@ fn pictures_without_costs() -> Vec<(&'static str, String)> {
 
 #[test]
 fn pictures_without_costs_are_unchanged() {
-    // Recorded from the drawing at d01b27c, before pictures knew about costs.
+    // Recorded from the drawing at d01b27c, before pictures knew about costs; re-recorded for
+    // issue 13's changes to every picture (the raw path dashed over a curve, the band scaled
+    // with the picture's width, the endpoint discs kept inside the frame), which
+    // `tests/draw_details.rs` checks one by one.
     let pinned = [
-        ("full", 11_271_963_503_512_298_900),
-        ("bare", 7_117_810_093_333_245_612),
-        ("big", 3_418_297_017_111_779_858),
-        ("planned", 8_994_913_674_410_354_239),
+        ("full", 17_594_228_503_828_471_730),
+        ("bare", 17_033_012_777_550_291_742),
+        ("big", 11_156_186_784_718_712_149),
+        ("planned", 8_870_490_229_613_415_820),
     ];
     let drawn: Vec<_> = pictures_without_costs()
         .into_iter()

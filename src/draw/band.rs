@@ -98,16 +98,20 @@ pub(super) fn draw_title(
     );
 }
 
-/// The legend rows starting `y0_px` pixels below the picture's top-left corner `origin`: a
-/// swatch drawn like the item on the map, then its name.
+/// The legend rows starting `y0_px` band pixels below the picture's top-left corner `origin`,
+/// `px` cell units a band pixel: a swatch drawn like the item on the map (its line widths in
+/// band pixels), then its name.
 pub(super) fn draw_legend(
     out: &mut String,
     placed: &[(Item, f64, usize)],
     style: &Style,
     y0_px: f64,
     origin: (f64, f64),
+    px: f64,
 ) {
-    let px = style.px;
+    // The map's line widths are in cell units; the swatches draw them in band pixels.
+    let band = style.scaled_to(px);
+    let style = &band;
     let with_curve = placed.iter().any(|&(item, ..)| item == Item::Smoothed);
     let x = |x_px: f64| num(origin.0 + x_px * px);
     let y = |y_px: f64| num(origin.1 + y_px * px);
@@ -155,8 +159,9 @@ pub(super) fn draw_legend(
             Item::Backward => square(Style::run_paint(BACKWARD)),
             Item::Path => {
                 let mut s = format!(
-                    r#"<path d="{line}" fill="none" stroke="{PATH}" stroke-width="{}"/>"#,
-                    num(style.path_w)
+                    r#"<path d="{line}" fill="none" stroke="{PATH}" stroke-width="{}"{}/>"#,
+                    num(style.path_w),
+                    style.path_dashes()
                 );
                 if style.vertex_dots {
                     let _ = write!(

@@ -25,6 +25,8 @@ pub(super) const SWATCH_PX: f64 = 20.0;
 const GLYPH_EM: f64 = 0.6;
 /// Smallest start and goal disc diameter, in pixels.
 pub(super) const ENDPOINT_PX: f64 = 12.0;
+/// Most the title and legend are enlarged on wide pictures.
+const MAX_BAND_SCALE: f64 = 4.0;
 
 /// How map cells map to pixels.
 pub(super) struct Scale {
@@ -37,6 +39,11 @@ pub(super) struct Scale {
     /// Width of the whole picture in pixels: the map's and its margins, or [`MIN_WIDTH_PX`] if
     /// that is more.
     pub(super) width_px: f64,
+    /// Pixels per band pixel: the title and legend are laid out as on the narrowest picture and
+    /// drawn this many times larger, so that they keep their share of a wide picture (a
+    /// 1600-pixel map shown in a 400-pixel window still has a readable caption). From 1 to
+    /// [`MAX_BAND_SCALE`].
+    pub(super) band_scale: f64,
 }
 
 impl Scale {
@@ -46,11 +53,13 @@ impl Scale {
             .ceil()
             .clamp(CELL_PX, MAX_CELL_PX);
         let cell_px = up.min(MAX_SIDE_PX / side);
+        let width_px = (w as f64 * cell_px + 2.0 * MARGIN_PX).max(MIN_WIDTH_PX);
         Scale {
             cell_px,
             px: 1.0 / cell_px,
             block: (1.0 / cell_px).ceil() as u32,
-            width_px: (w as f64 * cell_px + 2.0 * MARGIN_PX).max(MIN_WIDTH_PX),
+            width_px,
+            band_scale: (width_px / MIN_WIDTH_PX).clamp(1.0, MAX_BAND_SCALE),
         }
     }
 }

@@ -186,13 +186,17 @@ pub fn svg(picture: &Picture) -> String {
             }
         }
     }
-    let (placed, rows) = legend_layout(&items, scale.width_px);
+    // The band is laid out in band pixels (`scale.band_scale` pixels each) on a picture as
+    // wide as this one in band pixels.
+    let k = scale.band_scale;
+    let band_width = scale.width_px / k;
+    let (placed, rows) = legend_layout(&items, band_width);
     let title_px = if picture.title.is_some() {
         TITLE_ROW_PX
     } else {
         0.0
     };
-    let band_px = MARGIN_PX + title_px + rows as f64 * LEGEND_ROW_PX + MARGIN_PX;
+    let band_px = (MARGIN_PX + title_px + rows as f64 * LEGEND_ROW_PX + MARGIN_PX) * k;
     let band = band_px * px;
     let margin = MARGIN_PX * px;
     // The picture's top-left corner and size, in cell units: a margin left, right and below
@@ -246,21 +250,31 @@ pub fn svg(picture: &Picture) -> String {
         ("start", picture.start, START),
         ("goal", picture.goal, GOAL),
     ] {
+        // Centred on its cell, but moved inward where a disc wider than a cell would cross the
+        // frame (a corner cell of a big map).
+        let inside = |centre: f64, side: u32| {
+            let r = style.endpoint_r;
+            if 2.0 * r >= side as f64 {
+                side as f64 / 2.0
+            } else {
+                centre.clamp(r, side as f64 - r)
+            }
+        };
         let _ = writeln!(
             out,
             r#"<circle id="{id}" cx="{}" cy="{}" r="{}" {}/>"#,
-            num(cell.x as f64 + 0.5),
-            num(cell.y as f64 + 0.5),
+            num(inside(cell.x as f64 + 0.5, w)),
+            num(inside(cell.y as f64 + 0.5, h)),
             num(style.endpoint_r),
             endpoint_paint(colour, px),
         );
     }
     let mut y_px = MARGIN_PX;
     if let Some(title) = picture.title {
-        draw_title(&mut out, title, scale.width_px, y_px, origin, px);
+        draw_title(&mut out, title, band_width, y_px, origin, px * k);
         y_px += TITLE_ROW_PX;
     }
-    draw_legend(&mut out, &placed, &style, y_px, origin);
+    draw_legend(&mut out, &placed, &style, y_px, origin, px * k);
     out.push_str("</svg>\n");
     out
 }

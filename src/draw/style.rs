@@ -33,6 +33,9 @@ const MARKER_OPACITY: f64 = 0.9;
 const RUN_OPACITY: f64 = 0.7;
 /// Opacity of the smoothed curve's band.
 const SMOOTHED_OPACITY: f64 = 0.75;
+/// Dash and gap of the raw path over a smoothed curve, in pixels.
+const DASH_PX: f64 = 6.0;
+const GAP_PX: f64 = 4.0;
 
 /// What is drawn how, decided once from the scale and the picture.
 pub(super) struct Style {
@@ -52,6 +55,8 @@ pub(super) struct Style {
     pub(super) curve_w: f64,
     /// Start and goal disc radius, in cell units.
     pub(super) endpoint_r: f64,
+    /// The raw path is dashed: a smoothed curve is drawn under it.
+    pub(super) dashed: bool,
 }
 
 impl Style {
@@ -99,6 +104,7 @@ impl Style {
             path_w: path_px * px,
             curve_w: (2.0 * path_px + 1.0) * px,
             endpoint_r: (ENDPOINT_PX * px).max(1.0) / 2.0,
+            dashed: picture.smoothed.is_some_and(|c| !c.is_empty()),
         }
     }
 
@@ -114,6 +120,7 @@ impl Style {
 
     pub(super) fn path_paint(&self) -> String {
         let mut paint = format!(r#"stroke="{PATH}" stroke-width="{}""#, num(self.path_w));
+        paint.push_str(&self.path_dashes());
         if self.vertex_dots {
             paint.push_str(
                 r#" marker-start="url(#vertex)" marker-mid="url(#vertex)" marker-end="url(#vertex)""#,
@@ -122,11 +129,40 @@ impl Style {
         paint
     }
 
+    /// The raw path's ` stroke-dasharray` when a smoothed curve is drawn under it (else
+    /// nothing): a solid red line over the green band blends with it into one brown line;
+    /// dashes leave the curve visible between them.
+    pub(super) fn path_dashes(&self) -> String {
+        if !self.dashed {
+            return String::new();
+        }
+        format!(
+            r#" stroke-dasharray="{} {}""#,
+            num(DASH_PX * self.px),
+            num(GAP_PX * self.px)
+        )
+    }
+
     pub(super) fn curve_paint(&self) -> String {
         format!(
             r#"stroke="{SMOOTHED}" stroke-opacity="{SMOOTHED_OPACITY}" stroke-width="{}""#,
             num(self.curve_w)
         )
+    }
+
+    /// This style with its sizes (one pixel, line widths, the endpoint disc) measured in units
+    /// of `px` cell units a pixel instead: for the legend, drawn in band pixels.
+    pub(super) fn scaled_to(&self, px: f64) -> Style {
+        let k = px / self.px;
+        Style {
+            px,
+            forward: Vec::new(),
+            backward: Vec::new(),
+            path_w: self.path_w * k,
+            curve_w: self.curve_w * k,
+            endpoint_r: self.endpoint_r * k,
+            ..*self
+        }
     }
 
     /// Halo width for a line `width` wide.
