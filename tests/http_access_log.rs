@@ -92,6 +92,11 @@ async fn every_request_gets_one_json_access_line() {
             "latency_ms is a number: {line}"
         );
         assert!(line["status"].is_u64(), "{line}");
+        // Its own fields, not the request span's again.
+        assert!(
+            line.get("span").is_none() && line.get("spans").is_none(),
+            "{line}"
+        );
     }
     let upload = &lines[0];
     assert_eq!(

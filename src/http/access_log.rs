@@ -1,7 +1,8 @@
 //! The access log: one INFO line per request, written when its answer is ready, with what an
 //! operator greps or queries for.
 //!
-//! Fields: `request_id`, `method`, `route` (the matched route template such as `/maps/{id}`,
+//! Fields (the line is a root event, outside the request span, so they are not repeated from
+//! it): `request_id`, `method`, `route` (the matched route template such as `/maps/{id}`,
 //! never the raw path, so lines group by endpoint and carry no client input), `status`, `code`
 //! (the error code, on errors only), `latency_ms` (a number: from the request head to the
 //! answer), and for plans `map_id` (absent for an inline map), `algorithm` and
@@ -84,8 +85,12 @@ pub fn log(
     let code = response.extensions().get::<ErrorCode>().map(|c| c.0);
     // Rounded to the microsecond: the clock's noise past that is no information.
     let latency_ms = (latency.as_secs_f64() * 1e6).round() / 1e3;
+    // A root event (`parent: None`): the line carries the request's id, method and route itself,
+    // so the request span's fields, which the formatter would print again before it, are left
+    // out — a shorter line, formatted faster.
     tracing::info!(
         target: TARGET,
+        parent: None,
         request_id,
         method = method.as_str(),
         route,

@@ -46,7 +46,10 @@ pub fn init_tracing(format: LogFormat) {
 
 /// The subscriber [`init_tracing`] installs, writing to `writer`: tests read the very lines the
 /// server writes. In JSON each event's fields are top-level keys (`flatten_event`), beside
-/// `timestamp`, `level`, `target` and the spans.
+/// `timestamp`, `level`, `target` and the spans, except on the access lines
+/// ([`crate::http::access_log`]): they carry the request's id, method and route themselves, so
+/// the request span is not repeated on them (in text it is left out because the access line is a
+/// root event).
 pub fn log_subscriber<W>(
     format: LogFormat,
     filter: tracing_subscriber::EnvFilter,
@@ -54,15 +57,40 @@ pub fn log_subscriber<W>(
     ansi: bool,
 ) -> Box<dyn tracing::Subscriber + Send + Sync>
 where
-    W: for<'w> tracing_subscriber::fmt::MakeWriter<'w> + Send + Sync + 'static,
+    W: for<'w> tracing_subscriber::fmt::MakeWriter<'w> + Clone + Send + Sync + 'static,
 {
-    let builder = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(writer)
-        .with_ansi(ansi);
+    use tracing_subscriber::filter::filter_fn;
+    use tracing_subscriber::layer::SubscriberExt;
+    use tracing_subscriber::{fmt, Layer, Registry};
     match format {
-        LogFormat::Text => Box::new(builder.finish()),
-        LogFormat::Json => Box::new(builder.json().flatten_event(true).finish()),
+        LogFormat::Text => Box::new(
+            fmt()
+                .with_env_filter(filter)
+                .with_writer(writer)
+                .with_ansi(ansi)
+                .finish(),
+        ),
+        LogFormat::Json => {
+            let access = |m: &tracing::Metadata<'_>| m.target() == crate::http::access_log::TARGET;
+            let access_lines = fmt::layer()
+                .json()
+                .flatten_event(true)
+                .with_current_span(false)
+                .with_span_list(false)
+                .with_writer(writer.clone())
+                .with_filter(filter_fn(access));
+            let other_lines = fmt::layer()
+                .json()
+                .flatten_event(true)
+                .with_writer(writer)
+                .with_filter(filter_fn(move |m| !access(m)));
+            Box::new(
+                Registry::default()
+                    .with(filter)
+                    .with(access_lines)
+                    .with(other_lines),
+            )
+        }
     }
 }
 
