@@ -85,6 +85,25 @@ pub enum Command {
     Loadtest(LoadtestArgs),
     /// Print the OpenAPI document.
     Openapi,
+    /// Ask a running server whether it is ready (`GET /readyz`): exit 0 when it answers 200,
+    /// 1 otherwise. The container's `HEALTHCHECK`, which needs no `curl` in the image.
+    Healthcheck(HealthcheckArgs),
+}
+
+/// Arguments of `gridplan healthcheck`.
+#[derive(Debug, Clone, Args)]
+pub struct HealthcheckArgs {
+    /// The server's address: the same variable as `serve --addr`, so that inside the container
+    /// it finds the server the image starts; an unspecified address (`0.0.0.0`, `::`) means
+    /// this host's loopback.
+    #[arg(long, env = "GRIDPLAN_ADDR", default_value = DEFAULT_ADDR)]
+    pub addr: SocketAddr,
+    /// The path to ask.
+    #[arg(long, default_value = "/readyz")]
+    pub path: String,
+    /// How long to wait for the whole answer, in milliseconds.
+    #[arg(long, default_value_t = 2000)]
+    pub timeout_ms: u64,
 }
 
 /// Log output format.
@@ -178,6 +197,11 @@ pub struct ServeConfig {
     /// Log format.
     #[arg(long, env = "GRIDPLAN_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+    /// One INFO line per request (method, route, status, error code, latency; map, algorithm
+    /// and expanded nodes for plans); `--access-log=false` turns it off.
+    #[arg(long, env = "GRIDPLAN_ACCESS_LOG", default_value_t = true, num_args = 0..=1,
+          default_missing_value = "true", action = clap::ArgAction::Set)]
+    pub access_log: bool,
     /// Folder that keeps uploaded maps across restarts: each upload is written there durably
     /// before it is answered 201, and every map in it is reloaded at start-up. Without it
     /// (the default, [`DEFAULT_DATA_DIR`]) the service is a pure cache and a restart forgets
@@ -244,6 +268,7 @@ impl Default for ServeConfig {
             shutdown_grace_ms: DEFAULT_SHUTDOWN_GRACE_MS,
 
             log_format: LogFormat::Text,
+            access_log: true,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
 
             // Access control.

@@ -24,7 +24,7 @@ pub fn assert_error_shape(body: &Value, code: &str) {
         "invalid_map" => &["row", "column"],
         // A failed leg of a route with via points says how far it got.
         "no_path" | "plan_timeout" | "cancelled" => &["stats", "last_reached_index"],
-        "start_blocked" | "goal_blocked" | "via_blocked" => &["last_reached_index"],
+        "start_blocked" | "goal_blocked" | "via_blocked" => &["last_reached_index", "reason"],
         _ => &[],
     };
     for key in obj.keys() {
@@ -46,6 +46,12 @@ pub fn assert_error_shape(body: &Value, code: &str) {
         if let Some(v) = obj.get(key) {
             assert!(v.is_u64(), "{key} must be a non-negative integer: {body}");
         }
+    }
+    if let Some(reason) = obj.get("reason") {
+        assert_eq!(
+            reason, "inflated",
+            "the one reason of a blocked point: {body}"
+        );
     }
     if let Some(v) = obj.get("last_reached_index") {
         assert!(
@@ -71,8 +77,17 @@ pub fn path_cells(path: &Value) -> Vec<(i64, i64)> {
         .collect()
 }
 
-/// Samples of a Prometheus text exposition: `name{labels}` → value. Panics on a malformed line.
+/// The exposition text read by a strict Prometheus text-format parser
+/// (`prom_text_format_parser`), which refuses any line it does not understand.
+pub fn scrape_metrics(text: &str) -> prom_text_format_parser::Scrape {
+    prom_text_format_parser::Scrape::parse(text)
+        .unwrap_or_else(|e| panic!("not Prometheus text ({e:?}):\n{text}"))
+}
+
+/// Samples of a Prometheus text exposition: `name{labels}` → value, the labels as the server
+/// wrote them. The text must first pass [`scrape_metrics`]; panics on a malformed line.
 pub fn parse_metrics(text: &str) -> BTreeMap<String, f64> {
+    let scrape = scrape_metrics(text);
     let mut samples = BTreeMap::new();
     for line in text.lines() {
         if line.is_empty() || line.starts_with('#') {
@@ -85,11 +100,13 @@ pub fn parse_metrics(text: &str) -> BTreeMap<String, f64> {
             .parse()
             .unwrap_or_else(|_| panic!("malformed value in {line:?}"));
         assert!(
-            series.starts_with("gridplan_"),
-            "metric without the gridplan_ prefix: {line:?}"
+            series.starts_with("gridplan_") || series.starts_with("process_"),
+            "metric without the gridplan_ (or standard process_) prefix: {line:?}"
         );
         let previous = samples.insert(series.to_string(), value);
         assert!(previous.is_none(), "duplicate series {series}");
     }
+    let parsed: usize = scrape.metrics.iter().map(|m| m.samples.len()).sum();
+    assert_eq!(parsed, samples.len(), "the parser and the lines disagree");
     samples
 }
