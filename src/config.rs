@@ -185,6 +185,18 @@ pub struct ServeConfig {
     #[arg(long, env = "GRIDPLAN_DATA_DIR")]
     pub data_dir: Option<PathBuf>,
 
+    // Replicas (issue 14).
+    /// Shared map store, `redis://HOST:PORT/DB` or `rediss://…` (TLS), with the password in
+    /// the URL (`redis://:PASSWORD@HOST…`) or in `GRIDPLAN_STORE_PASSWORD`: uploads are written
+    /// through to it, cache misses read through from it and deletes reach every replica, so
+    /// replicas behind a load balancer answer as one service. Without it (the default) each
+    /// replica has only its own cache.
+    #[arg(long, env = "GRIDPLAN_STORE")]
+    pub store: Option<String>,
+    /// The shared store's password when its URL carries none.
+    #[arg(long, env = "GRIDPLAN_STORE_PASSWORD", hide_env_values = true)]
+    pub store_password: Option<String>,
+
     // Access control.
     /// File of API keys, one `NAME ROLE KEY` a line (roles `read`, `write`, `admin`; `#`
     /// comments). With it every endpoint but `/healthz` and `/readyz` needs
@@ -245,6 +257,8 @@ impl Default for ServeConfig {
 
             log_format: LogFormat::Text,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
+            store: None,
+            store_password: None,
 
             // Access control.
             api_keys: None,

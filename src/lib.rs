@@ -61,3 +61,4 @@ pub mod route;
 pub mod scen;
 pub mod search;
 pub mod server;
+pub mod store;

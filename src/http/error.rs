@@ -159,6 +159,13 @@ pub enum ApiError {
     #[error(transparent)]
     Storage(#[from] StorageError),
 
+    // Replicas (`--store`).
+    /// 503 `store_unavailable`: the shared map store (Redis) cannot be reached, so an upload or
+    /// a delete cannot be made for every replica, or a map this replica does not cache cannot
+    /// be looked up; nothing was changed. Plans on maps this replica caches still work.
+    #[error(transparent)]
+    StoreUnavailable(#[from] crate::store::StoreUnavailable),
+
     // Access control (`--api-keys`, `--rate-limit`).
     /// 401 `unauthorized`: no `Authorization: Bearer KEY` header, or an unknown key; the answer
     /// carries `WWW-Authenticate: Bearer`.
@@ -263,6 +270,9 @@ impl ApiError {
 
             // Durable maps (`--data-dir`).
             ApiError::Storage(_) => (S::INSUFFICIENT_STORAGE, "storage_failed"),
+
+            // Replicas (`--store`).
+            ApiError::StoreUnavailable(_) => (S::SERVICE_UNAVAILABLE, "store_unavailable"),
 
             // Access control (`--api-keys`, `--rate-limit`).
             ApiError::Unauthorized => (S::UNAUTHORIZED, "unauthorized"),

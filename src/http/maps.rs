@@ -8,6 +8,7 @@ use super::AppState;
 use crate::exec::run_blocking;
 use crate::grid::{shorten, Frame};
 use crate::maps::{persist_upload, remove_durably, Inserted, Removal, StoredMap};
+use crate::store::record;
 use axum::extract::{FromRequestParts, Path, Request, State};
 use axum::http::request::Parts;
 use axum::http::StatusCode;
@@ -147,7 +148,9 @@ pub struct MapList {
 /// map's top). Without a content type (or with curl's default form type) the body is read as
 /// JSON when it starts with `{`, else as `.map` text. The id is derived from the content —
 /// cells, unknown cells, graded values and frame — so the same map uploaded again, in any form
-/// or on another replica, answers 200 with the same id. A refused upload stores nothing.
+/// or on another replica, answers 200 with the same id. A refused upload stores nothing. With
+/// `--store` the map is written through to the shared store before the answer, so every replica
+/// serves it.
 #[utoipa::path(post, path = "/maps", tag = "maps",
     request_body(content(
         (MapUploadJson = "application/json"),
@@ -161,6 +164,7 @@ pub struct MapList {
         (status = 413, description = "`map_too_large` (over `--max-map-cells`, decided from a header or an image header before the cells are read) or `payload_too_large` (over `--max-body-bytes`)", body = ErrorBody),
         (status = 415, description = "`unsupported_media_type`", body = ErrorBody),
         (status = 422, description = "`invalid_map`, naming what is wrong: the row and column of a bad cell; the YAML key (YAML that does not parse, a missing or invalid `resolution`, `origin`, `occupied_thresh`, `free_thresh` or `negate`, an unknown `mode`); an image that does not decode or is empty; a missing multipart part; OccupancyGrid `data` of the wrong length or with a value outside −1..100", body = ErrorBody),
+        (status = 503, description = "`store_unavailable`: with `--store`, the shared map store cannot be reached, so the map could not be stored for every replica (nothing was stored); retry", body = ErrorBody),
         (status = 507, description = "`cache_full`: the map does not fit the cache budget; `storage_failed`: it could not be written to `--data-dir` (nothing was stored)", body = ErrorBody),
     ))]
 pub async fn create_map(
@@ -173,17 +177,44 @@ pub async fn create_map(
     // milliseconds for the largest maps, which must not stall an async worker thread. Nothing
     // is stored unless the whole map is valid.
     let store = state.store.clone();
-    let (map, inserted) = run_blocking(move || -> Result<_, ApiError> {
+    let write_through = state.shared.is_some();
+    let (map, inserted, record) = run_blocking(move || -> Result<_, ApiError> {
         let (data, name, format) = upload.into_map(&limits)?;
         let (map, inserted) = store.insert_map(data, None, name, false, format)?;
         persist_upload(&store, &map, inserted)?;
-        Ok((map, inserted))
+        // The shared store's record, encoded here, off the async threads.
+        let record = write_through
+            .then(|| record::encode(&map.prepared, &map.id, map.name.as_deref(), map.format))
+            .transpose()
+            .map_err(|e| {
+                if inserted == Inserted::Created {
+                    store.remove(&map.id);
+                }
+                ApiError::Internal(format!("cannot encode map {} for the store: {e}", map.id))
+            })?;
+        Ok((map, inserted, record))
     })
     .await??;
-    let status = match inserted {
+    // With `--store`, written through before the answer: 201 only for a map every replica can
+    // serve, and 200 when any replica had stored it already.
+    let mut status = match inserted {
         Inserted::Created => StatusCode::CREATED,
         Inserted::Existing => StatusCode::OK,
     };
+    if let (Some(shared), Some(record)) = (&state.shared, record) {
+        match shared.put(&map.id, record).await {
+            Ok(true) => {}
+            Ok(false) => status = StatusCode::OK,
+            Err(unavailable) => {
+                if inserted == Inserted::Created {
+                    state.store.remove(&map.id);
+                    let _ = remove_durably(&state.store, &map.id).await;
+                }
+                return Err(unavailable.into());
+            }
+        }
+        shared.remember(&map.id);
+    }
     let grid = map.prepared.grid();
     if inserted == Inserted::Created {
         // A large map's jump table is built after this answer (`jps` scans online meanwhile).
@@ -232,6 +263,7 @@ impl<S: Send + Sync> FromRequestParts<S> for MapId {
         (status = 200, description = "The map", body = MapInfo),
         (status = 400, description = "`invalid_request`: the id is not valid percent-encoded UTF-8", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
+        (status = 503, description = "`store_unavailable`: with `--store`, the map is not cached here and the shared map store cannot be asked", body = ErrorBody),
         (status = 507, description = "`cache_full`: with `--data-dir`, the map is on disk (evicted from the cache) but the cache cannot hold it now", body = ErrorBody),
     ))]
 pub async fn get_map(
@@ -243,7 +275,8 @@ pub async fn get_map(
 }
 
 /// Remove an uploaded map. Plans already running on it finish normally. Maps preloaded from
-/// `--maps-dir` (`pinned`) cannot be deleted.
+/// `--maps-dir` (`pinned`) cannot be deleted. With `--store` the map is removed from the shared
+/// store and every replica drops its copy within a second.
 #[utoipa::path(delete, path = "/maps/{id}", tag = "maps",
     params(("id" = String, Path, description = "Map id")),
     responses(
@@ -251,6 +284,7 @@ pub async fn get_map(
         (status = 400, description = "`invalid_request`: the id is not valid percent-encoded UTF-8", body = ErrorBody),
         (status = 404, description = "`map_not_found`", body = ErrorBody),
         (status = 409, description = "`map_pinned`: the map is preloaded from `--maps-dir` and stays", body = ErrorBody),
+        (status = 503, description = "`store_unavailable`: with `--store`, the shared map store cannot be reached; nothing was deleted anywhere", body = ErrorBody),
         (status = 507, description = "`storage_failed`: with `--data-dir`, the map's file could not be removed; the map stays served", body = ErrorBody),
     ))]
 pub async fn delete_map(
@@ -262,11 +296,21 @@ pub async fn delete_map(
     if state.store.get(&id).is_some_and(|map| map.pinned) {
         return Err(ApiError::MapPinned(id));
     }
-    // From the disk first: if that fails, the map stays served and the client may retry.
+    // From the shared store first (with `--store`): if Redis is down nothing changes anywhere
+    // and the client may retry; once it succeeds, every replica hears of it.
+    let in_store = match &state.shared {
+        Some(shared) => {
+            let removed = shared.delete(&id).await?;
+            shared.forget(&id);
+            removed
+        }
+        None => false,
+    };
+    // From the disk next: if that fails, the map stays served here and the client may retry.
     let on_disk = remove_durably(&state.store, &id).await?;
     match state.store.remove(&id) {
         Removal::Pinned => Err(ApiError::MapPinned(id)),
-        Removal::NotFound if !on_disk => Err(ApiError::MapNotFound(id)),
+        Removal::NotFound if !on_disk && !in_store => Err(ApiError::MapNotFound(id)),
         Removal::Removed | Removal::NotFound => {
             // Who deleted it: the key's name with `--api-keys`, else "anonymous".
             let by = key.as_ref().map_or("anonymous", |k| k.0 .0.as_str());

@@ -169,11 +169,19 @@ impl Metrics {
     responses((status = 200, description = "Prometheus text exposition format", body = String, content_type = "text/plain")))]
 pub async fn metrics(State(state): State<AppState>) -> impl IntoResponse {
     let (maps, bytes) = state.store.usage();
-    let body = state.metrics.render(
+    let mut body = state.metrics.render(
         maps,
         bytes,
         state.pool.in_flight(),
         state.pool.scratch_bytes(),
     );
+    // The shared store's counters (`--store`), kept by the store itself.
+    if let Some(shared) = &state.shared {
+        for (name, help, value) in shared.counters() {
+            body.push_str(&format!(
+                "# HELP {name} {help}\n# TYPE {name} counter\n{name} {value}\n"
+            ));
+        }
+    }
     ([(header::CONTENT_TYPE, "text/plain; version=0.0.4")], body)
 }

@@ -79,6 +79,20 @@ pub struct App {
     pub keys: Option<auth::Keys>,
     /// The per-client budgets of `--rate-limit`; `None` when it is off.
     pub rate_limiter: Option<rate_limit::Limiter>,
+
+    /// The shared map store of `--store`; `None` without one.
+    pub shared: Option<Arc<crate::store::SharedStore>>,
+}
+
+/// Why the state could not be built from the configuration.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    /// The `--api-keys` file.
+    #[error(transparent)]
+    Keys(#[from] auth::KeysError),
+    /// The `--store` URL.
+    #[error(transparent)]
+    Store(#[from] crate::store::StoreUrlError),
 }
 
 /// Shared state: a cheap-to-clone handle on [`App`].
@@ -103,20 +117,27 @@ impl AppState {
         Self::try_new(config).unwrap_or_else(|e| panic!("{e}"))
     }
 
-    /// As [`Self::new`], or why the `--api-keys` file was refused.
-    pub fn try_new(config: ServeConfig) -> Result<Self, auth::KeysError> {
+    /// As [`Self::new`], or why the `--api-keys` file or the `--store` URL was refused.
+    pub fn try_new(config: ServeConfig) -> Result<Self, StartError> {
         let keys = config
             .api_keys
             .as_deref()
             .map(auth::Keys::load)
             .transpose()?;
         let rate_limiter = rate_limit::Limiter::new(config.rate_limit, config.rate_burst);
+        let shared = config
+            .store
+            .as_deref()
+            .map(|url| crate::store::SharedStore::open(url, config.store_password.as_deref()))
+            .transpose()?
+            .map(Arc::new);
         let pool = PlanPool::new(config.workers(), config.plan_queue)
             .with_max_scratch_bytes(config.max_scratch_bytes)
             .with_queue_timeout(std::time::Duration::from_millis(config.queue_timeout_ms));
         Ok(Self(Arc::new(App {
             keys,
             rate_limiter,
+            shared,
             store: Arc::new(MapStore::new(config.cache_bytes)),
             pool,
             metrics: metrics::Metrics::default(),

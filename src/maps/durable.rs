@@ -27,6 +27,7 @@
 
 use super::{load_nav2_file, Inserted, MapFormat, MapStore, StoreError, StoredMap};
 use crate::grid::{export_image, export_yaml, parse_movingai, ExportMode, ImageKind};
+use crate::grid::{load_nav2, parse_map_yaml};
 use crate::grid::{MapData, MapLimits, MapParts};
 use std::fs::{self, File};
 use std::io::{self, Write};
@@ -129,40 +130,18 @@ impl DataDir {
             ));
         }
         fs::create_dir_all(&self.dir)?;
-        // The record first: a crash before a sidecar loses a label, never the map.
-        let own_format = if map.is_plain() {
-            self.write_atomic(&self.file(id, MAP_EXT), |f| {
-                f.write_all(map.grid.to_movingai().as_bytes())
-            })?;
-            MapFormat::MovingAi
-        } else {
-            // Every map with layers came with a frame (Nav2 bundles and OccupancyGrids have
-            // one; the text formats have no unknown cells); a bundle cannot be written without.
-            let Some(frame) = map.frame else {
-                return Err(io::Error::new(
-                    io::ErrorKind::InvalidInput,
-                    "a map with unknown or graded cells but no frame cannot be stored",
-                ));
-            };
-            let image = export_image(&map, ExportMode::Raw, ImageKind::Pgm);
-            self.write_atomic(&self.file(id, IMAGE_EXT), |f| f.write_all(&image))?;
-            let image_name = format!("{id}.{IMAGE_EXT}");
-            let yaml = export_yaml(frame, &image_name, ExportMode::Raw);
-            self.write_atomic(&self.file(id, YAML_EXT), |f| f.write_all(yaml.as_bytes()))?;
-            MapFormat::Nav2
-        };
-        self.write_sidecar(id, NAME_EXT, name)?;
-        let format = (format != own_format).then(|| format.name());
-        self.write_sidecar(id, FORMAT_EXT, format)?;
-        sync_dir(&self.dir)
-    }
-
-    /// Writes the sidecar `<id>.<ext>` holding `text`, or removes it for `None`.
-    fn write_sidecar(&self, id: &str, ext: &str, text: Option<&str>) -> io::Result<()> {
-        match text {
-            Some(text) => self.write_atomic(&self.file(id, ext), |f| f.write_all(text.as_bytes())),
-            None => remove_if_present(&self.file(id, ext)).map(|_| ()),
+        // The record first (an image before its YAML): a crash before a sidecar loses a label,
+        // never the map. An absent sidecar is removed, so a stale one cannot outlive its upload.
+        let files = record_files(map, id, name, format)?;
+        for (ext, bytes) in &files {
+            self.write_atomic(&self.file(id, ext), |f| f.write_all(bytes))?;
         }
+        for ext in [NAME_EXT, FORMAT_EXT] {
+            if !files.iter().any(|(e, _)| *e == ext) {
+                remove_if_present(&self.file(id, ext))?;
+            }
+        }
+        sync_dir(&self.dir)
     }
 
     /// Removes map `id` from disk; `Ok(false)` if it was not there. Blocking.
@@ -310,6 +289,97 @@ impl DataDir {
             }
         }
     }
+}
+
+/// The files of map `id`'s record as the folder holds them, in the order they are written:
+/// `(extension, bytes)`, the record (`map`, or `pgm` then `yaml`) first, then the sidecars that
+/// apply (`name`, `format`). The one encoding of a stored upload: the shared store
+/// (`--store`, `src/store/`) keeps the same files, so both read back through
+/// [`decode_record`]'s checks. CPU-bound, O(cells).
+pub fn record_files(
+    map: MapParts<'_>,
+    id: &str,
+    name: Option<&str>,
+    format: MapFormat,
+) -> io::Result<Vec<(&'static str, Vec<u8>)>> {
+    let mut files = Vec::with_capacity(4);
+    let own_format = if map.is_plain() {
+        files.push((MAP_EXT, map.grid.to_movingai().into_bytes()));
+        MapFormat::MovingAi
+    } else {
+        // Every map with layers came with a frame (Nav2 bundles and OccupancyGrids have
+        // one; the text formats have no unknown cells); a bundle cannot be written without.
+        let Some(frame) = map.frame else {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "a map with unknown or graded cells but no frame cannot be stored",
+            ));
+        };
+        files.push((
+            IMAGE_EXT,
+            export_image(&map, ExportMode::Raw, ImageKind::Pgm),
+        ));
+        let image_name = format!("{id}.{IMAGE_EXT}");
+        let yaml = export_yaml(frame, &image_name, ExportMode::Raw);
+        files.push((YAML_EXT, yaml.into_bytes()));
+        MapFormat::Nav2
+    };
+    if let Some(name) = name {
+        files.push((NAME_EXT, name.as_bytes().to_vec()));
+    }
+    if format != own_format {
+        files.push((FORMAT_EXT, format.name().as_bytes().to_vec()));
+    }
+    Ok(files)
+}
+
+/// Reads back a record that [`record_files`] wrote, its files given by extension through
+/// `file`: the map re-parsed from its text or Nav2 bundle (the bundle's image is the `pgm` file,
+/// whatever its YAML names), its id checked against its content, its sidecars applied (an
+/// unknown format or a name that is not UTF-8 is logged and dropped, as on disk). CPU-bound.
+pub fn decode_record(
+    id: &str,
+    mut file: impl FnMut(&str) -> Option<Vec<u8>>,
+    limits: &MapLimits,
+) -> Result<Loaded, String> {
+    let utf8 = |bytes: Vec<u8>| String::from_utf8(bytes).map_err(|_| "not UTF-8".to_string());
+    let (map, own_format) = if let Some(yaml) = file(YAML_EXT) {
+        let yaml = parse_map_yaml(&utf8(yaml)?).map_err(|e| e.to_string())?;
+        let image = file(IMAGE_EXT).ok_or("the record has a YAML but no image")?;
+        let map = load_nav2(&yaml, &image, limits).map_err(|e| e.to_string())?;
+        (map, MapFormat::Nav2)
+    } else if let Some(text) = file(MAP_EXT) {
+        let grid = parse_movingai(&utf8(text)?, limits).map_err(|e| e.to_string())?;
+        (MapData::from_grid(grid), MapFormat::MovingAi)
+    } else {
+        return Err("the record holds no map".into());
+    };
+    let content_id = map.content_id();
+    if content_id != id {
+        return Err(format!("the content's id is {content_id}, not {id}"));
+    }
+    let format = match file(FORMAT_EXT).map(utf8) {
+        None => own_format,
+        Some(Ok(name)) => MapFormat::from_name(&name).unwrap_or_else(|| {
+            tracing::error!(map_id = %id, format = %crate::grid::shorten(&name), "unknown format in the map's record");
+            own_format
+        }),
+        Some(Err(_)) => own_format,
+    };
+    let name = match file(NAME_EXT).map(utf8) {
+        Some(Ok(name)) => Some(name),
+        Some(Err(_)) => {
+            tracing::error!(map_id = %id, "the map's name in its record is not UTF-8; ignored");
+            None
+        }
+        None => None,
+    };
+    Ok(Loaded {
+        map,
+        id: content_id,
+        name,
+        format,
+    })
 }
 
 /// Whether `id` can safely name a file in the folder (no separators, no dots).

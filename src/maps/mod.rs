@@ -20,7 +20,8 @@ mod variant;
 
 pub use bundle_file::{load_nav2_file, BundleFileError};
 pub use durable::{
-    persist_upload, read_through, reload, remove_durably, DataDir, Loaded, StorageError,
+    decode_record, persist_upload, read_through, record_files, reload, remove_durably, DataDir,
+    Loaded, StorageError,
 };
 pub use format::MapFormat;
 pub use preload::{load_dir, PreloadError};

@@ -68,6 +68,12 @@ pub async fn run(
     if let Some(dir) = &state.config.data_dir {
         state.store.attach_data_dir(DataDir::new(dir.clone()));
     }
+    // The shared store's connection and delete subscriber (`--store`), before the first request.
+    if let Some(shared) = &state.shared {
+        shared
+            .start(state.store.clone())
+            .map_err(std::io::Error::other)?;
+    }
     let (preload_failed_tx, preload_failed) = tokio::sync::oneshot::channel::<String>();
     let preload_state = state.clone();
     tokio::spawn(async move {
