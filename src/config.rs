@@ -85,6 +85,9 @@ pub enum Command {
     Loadtest(LoadtestArgs),
     /// Print the OpenAPI document.
     Openapi,
+    /// Print deployment files: Kubernetes manifests or a Compose file, for replicas that share
+    /// their maps through Redis.
+    Deploy(crate::cli::DeployArgs),
 }
 
 /// Log output format.

@@ -36,6 +36,13 @@ fn main() -> ExitCode {
             Ok(false) => ExitCode::from(1),
             Err(e) => fail(&e),
         },
+        Some(Command::Deploy(args)) => match gridplan::cli::deploy_text(&args) {
+            Ok(text) => {
+                gridplan::cli::print_line(text.trim_end_matches('\n'));
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(&e),
+        },
         Some(Command::Openapi) => {
             gridplan::cli::print_line(
                 gridplan::http::openapi::document_json().trim_end_matches('\n'),

@@ -1,10 +1,15 @@
 //! The non-server subcommands: `scen`, `plan`, `paper`, `maps` and `loadtest`.
 
+// `gridplan deploy` (issue 14).
+mod deploy;
+mod deploy_compose;
+mod deploy_kubernetes;
 mod loadtest;
 mod paper;
 mod plan;
 mod scen;
 
+pub use deploy::{deploy_text, ComposeArgs, DeployArgs, DeployTarget, KubernetesArgs};
 pub use loadtest::run_loadtest;
 pub use paper::run_paper;
 pub use plan::run_plan;
