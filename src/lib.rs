@@ -26,6 +26,8 @@
 //! - [`maps`]: the map store, a byte-bounded LRU cache of prepared maps and of their variants
 //!   (inflated copies, unknown space opened, cost layers); [`maps::MapStore::resolve`] answers a plan's
 //!   lookup under one lock; the preload and the `--data-dir` records.
+//! - [`store`]: the shared map store of `--store` (Redis): write-through uploads, read-through
+//!   misses, deletes announced to every replica, in the `--data-dir` records' encoding.
 //! - [`exec`]: work off the async runtime: the planning pool (which also builds a plan's
 //!   inflated map under its deadline), and `run_blocking` for the other CPU-heavy jobs
 //!   (parsing, the preload).
@@ -34,7 +36,8 @@
 //! - [`server`]: serves the router on a listener with its own accept loop: connection limits
 //!   and eviction, header, body, idle and send timeouts, graceful shutdown with a grace.
 //! - [`config`]: the command line; [`cli`]: the other subcommands (`scen`, `plan`, `paper`,
-//!   `maps`, and `loadtest`, the load generator for `POST /plan`), built on the core types.
+//!   `maps`, `loadtest`, the load generator for `POST /plan`, and `deploy`, the Kubernetes and
+//!   Compose files), built on the core types.
 //!
 //! Data flows one way: `http -> exec -> maps -> route -> search / path -> grid`.
 //!

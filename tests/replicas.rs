@@ -531,3 +531,60 @@ async fn behind_nginx_a_mixed_load_of_uploads_and_plans_answers_only_2xx() {
     }
     assert!(read_through >= 1.0, "no plan needed the store");
 }
+
+/// The README's "Deployment" figures (not a test: run it on purpose, release build):
+/// `cargo test --release --test replicas -- --ignored --nocapture deployment_figures`.
+/// Plans/s through nginx with one, two and three replicas (`gridplan loadtest --url` on
+/// nginx), then the miss path (a plan on a map only Redis has) against a cached plan.
+#[tokio::test]
+#[ignore = "measures; run on purpose for the README's figures"]
+async fn deployment_figures() {
+    if !have("redis-server") || !have("nginx") {
+        return;
+    }
+    let ws = Workspace::new("figures");
+    let redis = Redis::start(&ws);
+    let replicas = three_replicas(&ws, &redis).await;
+    for n in 1..=3 {
+        let upstreams: Vec<SocketAddr> = replicas[..n].iter().map(|r| r.socket.0).collect();
+        let nginx = Nginx::start(&ws, &upstreams);
+        let out = Command::new(env!("CARGO_BIN_EXE_gridplan"))
+            .args(["loadtest", "--url", &format!("http://{}", nginx.socket.0)])
+            .args(["--connections", "16,64", "--duration", "5", "--warmup", "1"])
+            .output()
+            .expect("run the load test");
+        println!(
+            "== {n} replica(s) behind nginx ==\n{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for side in [100usize, 1024] {
+        let mut miss = Vec::new();
+        let mut hit = Vec::new();
+        for seed in 0..9u64 {
+            let mut rows = random_rows(side, side, 20, 1000 + seed);
+            rows[0] = ".".repeat(side);
+            for row in &mut rows {
+                row.replace_range(side - 1.., ".");
+            }
+            let (status, info) = upload(&replicas[0].socket, &rows).await;
+            assert_eq!(status, 201, "{info}");
+            let id = info["id"].as_str().unwrap().to_string();
+            // Near start and goal, so that the search itself is small beside the map's arrival.
+            let body = json!({"map_id": id, "start": point((0, 0)), "goal": point((10, 0))});
+            for times in [&mut miss, &mut hit] {
+                let began = Instant::now();
+                let reply = replicas[1].socket.plan(&body).await;
+                times.push(began.elapsed().as_secs_f64() * 1e3);
+                assert_eq!(reply.status, 200, "{}", reply.text());
+            }
+        }
+        miss.sort_by(f64::total_cmp);
+        hit.sort_by(f64::total_cmp);
+        println!(
+            "== {side} x {side}: median of 9, ms (min..max) ==\nmiss (read through from Redis): {:.2} ({:.2}..{:.2})\ncached: {:.2} ({:.2}..{:.2})",
+            miss[4], miss[0], miss[8], hit[4], hit[0], hit[8]
+        );
+    }
+}
