@@ -318,3 +318,42 @@ impl SharedStore {
         ]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn password(store: &SharedStore) -> Option<String> {
+        let info = store.client.get_connection_info();
+        info.redis_settings().password().map(str::to_string)
+    }
+
+    #[test]
+    fn the_password_comes_from_the_url_or_else_from_the_setting_and_is_never_shown() {
+        let from_setting = SharedStore::open("redis://127.0.0.1:6379/2", Some("s3cret")).unwrap();
+        assert_eq!(password(&from_setting).as_deref(), Some("s3cret"));
+        let from_url = SharedStore::open("redis://:inurl@127.0.0.1:6379/0", Some("other")).unwrap();
+        assert_eq!(password(&from_url).as_deref(), Some("inurl"));
+        for store in [&from_setting, &from_url] {
+            assert!(!store.address().contains("s3cret") && !store.address().contains("inurl"));
+            assert!(!format!("{store:?}").contains("s3cret"));
+        }
+        let none = SharedStore::open("redis://127.0.0.1:6379/0", Some("")).unwrap();
+        assert_eq!(password(&none), None);
+    }
+
+    #[test]
+    fn tls_urls_are_accepted_and_other_schemes_refused() {
+        assert!(SharedStore::open("rediss://redis.example:6380/0", None).is_ok());
+        let refused = SharedStore::open("http://127.0.0.1:6379", None).unwrap_err();
+        assert!(refused.to_string().starts_with("--store: "), "{refused}");
+    }
+
+    #[tokio::test]
+    async fn before_start_every_operation_is_unavailable_not_a_hang() {
+        let store = SharedStore::open("redis://127.0.0.1:1/0", None).unwrap();
+        assert!(store.get("abc").await.is_err());
+        assert!(store.delete("abc").await.is_err());
+        assert!(!store.ping().await);
+    }
+}

@@ -149,4 +149,29 @@ mod tests {
         let refused = decode(&id, huge, &limits()).unwrap_err();
         assert!(refused.contains("more than"), "{refused}");
     }
+
+    #[test]
+    fn a_robot_map_keeps_its_unknown_cells_graded_values_and_frame() {
+        use crate::grid::{Frame, Origin};
+        let values = [0, -1, 100, 37, 0, 0];
+        let origin = Origin {
+            x: 2.0,
+            y: -1.5,
+            yaw: 0.25,
+        };
+        let data = MapData::from_occupancy(3, 2, &values)
+            .with_frame(Some(Frame::new(0.05, origin).unwrap()));
+        let id = data.content_id();
+        let prepared = PreparedMap::from_data(data);
+        let fields = encode(&prepared, &id, None, MapFormat::OccupancyGrid).unwrap();
+        let names: Vec<&str> = fields.iter().map(|(f, _)| *f).collect();
+        assert_eq!(names, ["pgm", "yaml", "format"]);
+        let hash = fields
+            .into_iter()
+            .map(|(f, v)| (f.to_string(), v))
+            .collect();
+        let loaded = decode(&id, hash, &limits()).unwrap();
+        assert_eq!(loaded.id, id, "the same content, hence the same id");
+        assert_eq!(loaded.format, MapFormat::OccupancyGrid);
+    }
 }
