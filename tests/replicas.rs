@@ -39,6 +39,13 @@ fn have(binary: &str) -> bool {
     found
 }
 
+/// The `gridplan` binary the replicas run: this build's, or `GRIDPLAN_BIN` (the figures run a
+/// release binary from a debug test build, which is quicker to build).
+fn gridplan_bin() -> PathBuf {
+    std::env::var_os("GRIDPLAN_BIN")
+        .map_or_else(|| env!("CARGO_BIN_EXE_gridplan").into(), PathBuf::from)
+}
+
 fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0")
         .and_then(|l| l.local_addr())
@@ -151,7 +158,7 @@ impl Replica {
         let addr: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
         let log = ws.0.join(format!("replica{n}.log"));
         let file = std::fs::File::create(&log).unwrap();
-        let child = Command::new(env!("CARGO_BIN_EXE_gridplan"))
+        let child = Command::new(gridplan_bin())
             .arg("serve")
             .args(["--addr", &addr.to_string(), "--store", store])
             .arg("--maps-dir")
@@ -532,8 +539,9 @@ async fn behind_nginx_a_mixed_load_of_uploads_and_plans_answers_only_2xx() {
     assert!(read_through >= 1.0, "no plan needed the store");
 }
 
-/// The README's "Deployment" figures (not a test: run it on purpose, release build):
-/// `cargo test --release --test replicas -- --ignored --nocapture deployment_figures`.
+/// The README's "Deployment" figures (not a test: run it on purpose, on a release binary):
+/// `cargo build --release && GRIDPLAN_BIN=target/release/gridplan cargo test --test replicas --
+/// --ignored --nocapture deployment_figures`.
 /// Plans/s through nginx with one, two and three replicas (`gridplan loadtest --url` on
 /// nginx), then the miss path (a plan on a map only Redis has) against a cached plan.
 #[tokio::test]
@@ -548,7 +556,7 @@ async fn deployment_figures() {
     for n in 1..=3 {
         let upstreams: Vec<SocketAddr> = replicas[..n].iter().map(|r| r.socket.0).collect();
         let nginx = Nginx::start(&ws, &upstreams);
-        let out = Command::new(env!("CARGO_BIN_EXE_gridplan"))
+        let out = Command::new(gridplan_bin())
             .args(["loadtest", "--url", &format!("http://{}", nginx.socket.0)])
             .args(["--connections", "16,64", "--duration", "5", "--warmup", "1"])
             .output()
