@@ -112,9 +112,15 @@ impl Redis {
     }
 
     fn restart(&mut self) {
+        self.restart_with(&[]);
+    }
+
+    fn restart_with(&mut self, extra: &[&str]) {
+        self.stop();
         let log = std::fs::File::create(self.dir.join("redis.log")).unwrap();
         let child = Command::new("redis-server")
             .args(["--port", &self.port.to_string(), "--bind", "127.0.0.1"])
+            .args(extra)
             .args([
                 "--save",
                 "",
@@ -141,6 +147,7 @@ impl Redis {
         }
     }
 
+    /// Kills it (and waits, so that the port is free again).
     fn stop(&mut self) {
         self.child = None;
     }
@@ -155,6 +162,11 @@ struct Replica {
 
 impl Replica {
     async fn start(ws: &Workspace, store: &str, n: usize) -> Self {
+        Self::start_with(ws, store, n, None).await
+    }
+
+    /// [`start`](Self::start) with `GRIDPLAN_STORE_PASSWORD` set to `password`.
+    async fn start_with(ws: &Workspace, store: &str, n: usize, password: Option<&str>) -> Self {
         let addr: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
         let log = ws.0.join(format!("replica{n}.log"));
         let file = std::fs::File::create(&log).unwrap();
@@ -166,6 +178,7 @@ impl Replica {
             .args(["--max-concurrent-plans", "1"])
             .env_remove("GRIDPLAN_DATA_DIR")
             .env_remove("GRIDPLAN_STORE_PASSWORD")
+            .envs(password.map(|p| ("GRIDPLAN_STORE_PASSWORD", p)))
             .env("RUST_LOG", "info")
             .stdin(Stdio::null())
             .stdout(file.try_clone().unwrap())
@@ -413,6 +426,35 @@ async fn three_replicas_share_uploads_deletes_and_survive_a_redis_outage() {
             "still served"
         );
     }
+}
+
+#[tokio::test]
+async fn the_store_password_comes_from_the_url_or_gridplan_store_password() {
+    if !have("redis-server") {
+        return;
+    }
+    let ws = Workspace::new("password");
+    let mut redis = Redis::start(&ws);
+    redis.restart_with(&["--requirepass", "s3cret"]);
+    let port = redis.port;
+    let from_env = Replica::start_with(&ws, &redis.url(), 1, Some("s3cret")).await;
+    let in_url = format!("redis://:s3cret@127.0.0.1:{port}/0");
+    let from_url = Replica::start(&ws, &in_url, 2).await;
+    let without = Replica::start(&ws, &redis.url(), 3).await;
+    let rows = connected_map(7);
+    let (status, info) = upload(&from_env.socket, &rows).await;
+    assert_eq!(status, 201, "{info}");
+    let id = info["id"].as_str().unwrap();
+    let (status, answer) = plan(&from_url.socket, id, &rows).await;
+    assert_eq!(status, 200, "{answer}");
+    // Without the password Redis refuses every command: 503, and /readyz says so.
+    let (status, body) = plan(&without.socket, id, &rows).await;
+    assert_eq!(status, 503, "{body}");
+    assert_eq!(
+        without.socket.get("/readyz").await.json()["store"],
+        "unavailable"
+    );
+    assert!(!without.log_text().contains("s3cret") && !from_url.log_text().contains("s3cret"));
 }
 
 /// The content id the service gives `rows` (computed by the crate, as any replica does).
