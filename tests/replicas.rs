@@ -511,14 +511,15 @@ impl Nginx {
     }
 }
 
-/// A minimal nginx configuration: one worker in the foreground, bodies kept in memory, plain
+/// A minimal nginx configuration: one process in the foreground, with no master (so that killing
+/// it leaves no orphaned worker behind), bodies kept in memory, plain
 /// round robin with keep-alive to the replicas, and no retry on another replica (so that every
 /// replica's answer is the one the client sees). Client connections stay open for any number
 /// of requests (nginx closes them after 1000 by default, which a load test reads as errors).
 fn nginx_conf(dir: &Path, port: u16, servers: &str) -> String {
     let dir = dir.display();
     format!(
-        "daemon off;\nworker_processes 1;\npid {dir}/nginx.pid;\nerror_log {dir}/error.log;\n\
+        "daemon off;\nmaster_process off;\npid {dir}/nginx.pid;\nerror_log {dir}/error.log;\n\
 events {{ worker_connections 512; }}\n\
 http {{\n    access_log off;\n    keepalive_requests 1000000;\n    client_max_body_size 16m;\n    client_body_buffer_size 16m;\n\
     client_body_temp_path {dir}/body;\n    proxy_temp_path {dir}/proxy;\n\
