@@ -88,6 +88,9 @@ pub enum Command {
     /// Ask a running server whether it is ready (`GET /readyz`): exit 0 when it answers 200,
     /// 1 otherwise. The container's `HEALTHCHECK`, which needs no `curl` in the image.
     Healthcheck(HealthcheckArgs),
+    /// Print deployment files: Kubernetes manifests or a Compose file, for replicas that share
+    /// their maps through Redis.
+    Deploy(crate::cli::DeployArgs),
 }
 
 /// Arguments of `gridplan healthcheck`.
@@ -209,6 +212,18 @@ pub struct ServeConfig {
     #[arg(long, env = "GRIDPLAN_DATA_DIR")]
     pub data_dir: Option<PathBuf>,
 
+    // Replicas (issue 14).
+    /// Shared map store, `redis://HOST:PORT/DB` or `rediss://…` (TLS), with the password in
+    /// the URL (`redis://:PASSWORD@HOST…`) or in `GRIDPLAN_STORE_PASSWORD`: uploads are written
+    /// through to it, cache misses read through from it and deletes reach every replica, so
+    /// replicas behind a load balancer answer as one service. Without it (the default) each
+    /// replica has only its own cache.
+    #[arg(long, env = "GRIDPLAN_STORE")]
+    pub store: Option<String>,
+    /// The shared store's password when its URL carries none.
+    #[arg(long, env = "GRIDPLAN_STORE_PASSWORD", hide_env_values = true)]
+    pub store_password: Option<String>,
+
     // Access control.
     /// File of API keys, one `NAME ROLE KEY` a line (roles `read`, `write`, `admin`; `#`
     /// comments). With it every endpoint but `/healthz` and `/readyz` needs
@@ -270,6 +285,8 @@ impl Default for ServeConfig {
             log_format: LogFormat::Text,
             access_log: true,
             data_dir: DEFAULT_DATA_DIR.map(PathBuf::from),
+            store: None,
+            store_password: None,
 
             // Access control.
             api_keys: None,

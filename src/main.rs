@@ -43,6 +43,13 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Some(Command::Deploy(args)) => match gridplan::cli::deploy_text(&args) {
+            Ok(text) => {
+                gridplan::cli::print_line(text.trim_end_matches('\n'));
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(&e),
+        },
         Some(Command::Openapi) => {
             gridplan::cli::print_line(
                 gridplan::http::openapi::document_json().trim_end_matches('\n'),

@@ -19,6 +19,7 @@ use super::AppState;
 use crate::exec::PlanPool;
 use crate::maps::MapStore;
 use crate::search::SearchStats;
+use crate::store::SharedStore;
 use axum::extract::State;
 use axum::http::{header, Method};
 use axum::response::{IntoResponse, Response};
@@ -107,7 +108,7 @@ pub struct Metrics {
 impl Metrics {
     /// Every metric of the service, registered: those counted here, and collectors that read
     /// `store`, `pool`, the connections and the process when scraped.
-    pub fn new(store: Arc<MapStore>, pool: PlanPool) -> Self {
+    pub fn new(store: Arc<MapStore>, pool: PlanPool, shared: Option<Arc<SharedStore>>) -> Self {
         let mut registry = Registry::default();
         let requests = Family::<RequestLabels, Counter>::default();
         registry.register(
@@ -148,6 +149,9 @@ impl Metrics {
         registry.register_collector(Box::new(connections.clone()));
         registry.register_collector(Box::new(ServiceGauges { store, pool }));
         registry.register_collector(Box::new(ProcessMetrics));
+        if let Some(shared) = shared {
+            registry.register_collector(Box::new(StoreCounters(shared)));
+        }
         Self {
             registry,
             requests,
@@ -320,6 +324,27 @@ impl Collector for ServiceGauges {
         ] {
             let labels = ReasonLabels { reason };
             ConstCounter::new(n as u64).encode(family.encode_family(&labels)?)?;
+        }
+        Ok(())
+    }
+}
+
+/// The shared store's counters (`--store`), kept by the store itself and read when scraped.
+struct StoreCounters(Arc<SharedStore>);
+
+impl std::fmt::Debug for StoreCounters {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StoreCounters").finish_non_exhaustive()
+    }
+}
+
+impl Collector for StoreCounters {
+    fn encode(&self, mut encoder: DescriptorEncoder) -> Result<(), std::fmt::Error> {
+        for (name, help, value) in self.0.counters() {
+            // The encoder appends `_total` to a counter's name itself.
+            let name = name.strip_suffix("_total").unwrap_or(name);
+            let counter = ConstCounter::new(value);
+            counter.encode(encoder.encode_descriptor(name, help, None, counter.metric_type())?)?;
         }
         Ok(())
     }
