@@ -72,10 +72,19 @@ fn document_is_openapi_3_1_and_covers_every_endpoint() {
         let description = fields[field]["description"].as_str().unwrap_or_default();
         assert!(description.contains(phrase), "{field}: {description:?}");
     }
-    // Options that take a number or a name say so in the schema.
-    let neighborhood = serde_json::to_string(&fields["neighborhood"]).unwrap();
-    assert!(
-        neighborhood.contains("number") && neighborhood.contains("string"),
-        "{neighborhood}"
+    // Options that take a number or a name say so in the schema, with exactly the values the
+    // server takes.
+    let branches = |field: &str| fields[field]["oneOf"].as_array().cloned().unwrap_or_default();
+    let neighborhood = branches("neighborhood");
+    assert_eq!(neighborhood[0]["type"], "integer");
+    assert_eq!(neighborhood[0]["enum"], serde_json::json!([4, 8, 16]));
+    assert_eq!(neighborhood[1]["enum"], serde_json::json!(["4", "8", "16", "16-8"]));
+    let weight = branches("heuristic_weight");
+    assert_eq!(weight[0]["minimum"], 0);
+    assert_eq!(weight[1]["enum"], serde_json::json!(["adaptive"]));
+    let algorithm = branches("algorithm");
+    assert_eq!(
+        algorithm[0]["enum"],
+        serde_json::json!(["astar", "dijkstra", "improved_astar", "jps", "theta_star"])
     );
 }

@@ -243,7 +243,16 @@ fn variant_requests(
     let mut shared = Map::new();
     for (key, point) in [("start", &request.start), ("goal", &request.goal)] {
         match point {
-            Some(point) if !point.is_null() => shared.insert(key.into(), point.clone()),
+            // Checked here, once: a bad point is the comparison's 400, not every variant's.
+            Some(point) if !point.is_null() => {
+                RequestPoint::deserialize(point).map_err(|e| {
+                    ApiError::InvalidRequest(format!(
+                        "invalid `{key}`: {}",
+                        shorten(&e.to_string())
+                    ))
+                })?;
+                shared.insert(key.into(), point.clone())
+            }
             _ => return Err(ApiError::InvalidRequest(format!("missing field `{key}`"))),
         };
     }

@@ -19,13 +19,16 @@ use utoipa::ToSchema;
 pub struct InflationJson {
     /// How far from an obstacle costs are raised (Nav2 `inflation_radius`, default 0.55 m),
     /// at most 256 cells.
+    #[schema(minimum = 0)]
     pub inflation_radius: Option<f64>,
     /// How fast the cost falls off outside the inscribed radius (Nav2 `cost_scaling_factor`,
     /// default 10.0; about 3.0 gives a potential that centres paths between obstacles, as
     /// the Smac planner's README advises), 0..=1000.
+    #[schema(minimum = 0, maximum = 1000)]
     pub cost_scaling_factor: Option<f64>,
     /// Within this distance of an obstacle a cell is inscribed (253). Default `robot_radius`,
     /// or 0 without one; at most `inflation_radius`.
+    #[schema(minimum = 0)]
     pub inscribed_radius: Option<f64>,
 }
 
@@ -143,7 +146,7 @@ impl CostRequest {
         };
         let cells = inflation.inflation_radius / resolution;
         if cells > MAX_INFLATION_CELLS {
-            return Err(ApiError::InvalidRequest(format!(
+            return Err(ApiError::RadiusTooLarge(format!(
                 "inflation.inflation_radius {} {unit} is {cells} cells at {resolution} {unit} a \
                  cell; at most {MAX_INFLATION_CELLS} cells",
                 inflation.inflation_radius

@@ -15,11 +15,14 @@ use axum::Json;
 use serde::Serialize;
 use utoipa::ToSchema;
 
+mod codes;
+pub use codes::{ErrorCodeSchema, ERROR_CODES};
+
 /// The body of every error response.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct ErrorBody {
     /// Stable machine-readable error code, e.g. `map_not_found`.
-    #[schema(example = "map_not_found")]
+    #[schema(value_type = ErrorCodeSchema, example = "map_not_found")]
     pub code: &'static str,
     /// What went wrong, for people.
     #[schema(example = "no map with id 3f2a9c0e5b7d1a42")]
@@ -95,6 +98,10 @@ pub enum ApiError {
     /// 422 `mask_mismatch`: a keep-out or speed mask whose size or frame is not the map's.
     #[error("{0}")]
     MaskMismatch(String),
+    /// 422 `radius_too_large`: a radius in metres (`robot_radius`, `inflation_radius`) that is
+    /// more cells than allowed at this map's resolution: the map, not the request, decides.
+    #[error("{0}")]
+    RadiusTooLarge(String),
     /// 422 `start_out_of_bounds`, `via_out_of_bounds` or `goal_out_of_bounds`: a point in
     /// metres off the map.
     #[error("{message}")]
@@ -252,6 +259,7 @@ impl ApiError {
                 ..
             } => (S::UNPROCESSABLE_ENTITY, "via_blocked"),
             ApiError::MaskMismatch(_) => (S::UNPROCESSABLE_ENTITY, "mask_mismatch"),
+            ApiError::RadiusTooLarge(_) => (S::UNPROCESSABLE_ENTITY, "radius_too_large"),
             ApiError::Route { error, .. } => plan_status_and_code(error),
             ApiError::Plan(e) => plan_status_and_code(e),
             ApiError::BatchTooLarge { .. } => (S::PAYLOAD_TOO_LARGE, "batch_too_large"),
@@ -274,6 +282,11 @@ impl ApiError {
     /// The stable code, e.g. for metrics.
     pub fn code(&self) -> &'static str {
         self.status_and_code().1
+    }
+
+    /// The HTTP status of the answer.
+    pub fn status(&self) -> StatusCode {
+        self.status_and_code().0
     }
 }
 

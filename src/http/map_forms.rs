@@ -121,6 +121,7 @@ pub struct MapMetaData {
 /// `geometry_msgs/Pose`.
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = RosPose)]
 pub struct Pose {
     /// Position in metres (z ignored).
     pub position: Position,

@@ -23,12 +23,15 @@ use utoipa::ToSchema;
 #[schema(example = json!({"max_speed": 0.5, "max_acceleration": 0.25, "max_yaw_rate": 1.0}))]
 pub struct MotionJson {
     /// Top speed: m/s in the world frame, cells/s in the cell frame. Finite, above 0.
+    #[schema(exclusive_minimum = 0)]
     pub max_speed: f64,
     /// Acceleration, and deceleration, limit: m/s² (world) or cells/s² (cell). Absent: the
     /// robot reaches its speed and stops at once. Finite, above 0.
+    #[schema(exclusive_minimum = 0)]
     pub max_acceleration: Option<f64>,
     /// Turning rate in place, rad/s in either frame. Absent: turning takes no time. Finite,
     /// above 0.
+    #[schema(exclusive_minimum = 0)]
     pub max_yaw_rate: Option<f64>,
 }
 

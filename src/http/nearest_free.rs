@@ -67,7 +67,7 @@ pub struct NearestFreeQuery {
             example = json!({"code": "invalid_request", "message": "max_distance must be a finite number of cells from 0, got -1"})),
         (status = 404, description = "`map_not_found`, or `no_free_cell`: no (reachable) free cell within `max_distance`", body = ErrorBody,
             example = json!({"code": "no_free_cell", "message": "no free cell within 0.5 cells of (2, 1)"})),
-        (status = 422, description = "`start_out_of_bounds` (the point, or `from`, off the map), `start_blocked` (`from` is not free), `no_frame` (metres on a map without a frame), or `plan_timeout`", body = ErrorBody,
+        (status = 422, description = "`radius_too_large` (a `robot_radius` over 64 cells at the map's resolution), `start_out_of_bounds` (the point, or `from`, off the map), `start_blocked` (`from` is not free), `no_frame` (metres on a map without a frame), or `plan_timeout`", body = ErrorBody,
             example = json!({"code": "start_out_of_bounds", "message": "(30, 2) is outside the 5 x 3 map"})),
         (status = 503, description = "`overloaded` (with `Retry-After`) or `shutting_down`", body = ErrorBody),
     ))]

@@ -12,6 +12,17 @@ use utoipa::openapi::path::Operation;
 use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
 use utoipa::{Modify, OpenApi};
 
+mod closed_sets;
+mod document_extras;
+mod map_rules;
+mod other_bodies;
+mod plan_rules;
+use closed_sets::ClosedSets;
+use document_extras::DocumentExtras;
+use map_rules::MapRules;
+use other_bodies::OtherBodies;
+use plan_rules::PlanRules;
+
 #[derive(OpenApi)]
 #[openapi(
     info(
@@ -41,8 +52,10 @@ use utoipa::{Modify, OpenApi};
         compare::ComparePlansRequest, compare::CompareVariant, compare::ComparePlansResponse,
         compare::ComparedVariant, compare::CompareDelta, compare::ChangeJson,
         table::CreateTableRequest, table::TableOptions, table::TableResponse, table::TableStats,
+        error::ErrorCodeSchema,
     )),
-    modifiers(&HeadLimits, &AccessControl, &BodyTimeout),
+    modifiers(&HeadLimits, &AccessControl, &BodyTimeout, &ClosedSets, &PlanRules,
+        &MapRules, &OtherBodies, &DocumentExtras),
     tags(
         (name = "maps", description = "Upload and manage occupancy grid maps"),
         (name = "plan", description = "Path planning"),

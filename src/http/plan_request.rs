@@ -69,7 +69,7 @@ pub struct CreatePlanRequest {
     /// adds `legs` and `last_reached_index`. `goal_tolerance` applies to each via point too.
     /// A via point off the map is 422 `via_out_of_bounds`; a blocked one (nothing within the
     /// tolerance) `via_blocked`.
-    #[schema(example = json!([{"x": 10, "y": 4}]))]
+    #[schema(example = json!([{"x": 10, "y": 4}]), max_items = 64)]
     pub via: Option<Vec<RequestPoint>>,
     /// Whether unknown cells (of maps that have them) may be planned through. Default `false`:
     /// a fleet should not drive through unmapped space (Nav2's planners default to `true`).
@@ -77,12 +77,12 @@ pub struct CreatePlanRequest {
     /// How far (cells, or metres in the world frame) a start inside an obstacle or its
     /// inflation may move to the nearest free cell. Default 0. The answer says so in
     /// `snapped_start`.
-    #[schema(example = 0.5)]
+    #[schema(example = 0.5, minimum = 0)]
     pub start_tolerance: Option<f64>,
     /// How far (cells, or metres in the world frame) from a blocked, unknown or unreachable
     /// goal (or via point) the path may end instead: at the reachable free cell nearest to it.
     /// Default 0. The answer says so in `snapped_goal`.
-    #[schema(example = 0.5)]
+    #[schema(example = 0.5, minimum = 0)]
     pub goal_tolerance: Option<f64>,
     /// `fail` (default): an unreachable goal is `no_path` (`goal_blocked` for a blocked one).
     /// `closest`: the path to the reachable cell closest to the goal instead, with
@@ -93,7 +93,7 @@ pub struct CreatePlanRequest {
     /// Robot radius in metres: obstacles are grown by ⌈robot_radius / resolution⌉ cells, or by
     /// `inflate` if that is larger. Needs a map with a frame (422 `no_frame`), in either
     /// request frame.
-    #[schema(example = 0.22)]
+    #[schema(example = 0.22, minimum = 0)]
     pub robot_radius: Option<f64>,
     /// `astar` (default; optimal with an admissible heuristic), `dijkstra`, `jps` (Jump Point
     /// Search: optimal, 8 neighbours without corner cutting, far fewer expansions on open maps),
@@ -157,7 +157,7 @@ pub struct CreatePlanRequest {
     pub smoothing: Option<String>,
     /// Robot radius in cells (default 0): obstacles are grown by it before planning, the paper's
     /// "regularised and expanded" map (Section 2). Cached per map and radius.
-    #[schema(example = 0)]
+    #[schema(example = 0, maximum = 64)]
     pub inflate: Option<u32>,
     /// Plan on a cost layer with Nav2's inflation: costs rise toward obstacles
     /// (⌊252·exp(−k·(d − inscribed_radius))⌋ at distance d, 253 within the inscribed radius,
@@ -174,21 +174,23 @@ pub struct CreatePlanRequest {
     /// On a cost layer, cells of this cost or more are blocked (default 253, the inscribed
     /// cost: a circular robot's centre may not enter it; 254 lets it); unknown cells (255)
     /// follow `allow_unknown`. 1..=254.
-    #[schema(example = 253)]
+    #[schema(example = 253, minimum = 1, maximum = 254)]
     pub lethal_cost: Option<i64>,
     /// On a cost layer, a move costs its length × (1 + cost_travel_multiplier · cost / 252)
     /// (Smac 2D's model; default 2.0, 0 plans geometrically). 0..=1000.
-    #[schema(example = 2.0)]
+    #[schema(example = 2.0, minimum = 0, maximum = 1000)]
     pub cost_travel_multiplier: Option<f64>,
     /// `theta_star`: the weight of a segment's Euclidean length in its cost (Nav2's
     /// `w_euc_cost`, default 1.0), 0..=1000.
+    #[schema(exclusive_minimum = 0, maximum = 1000)]
     pub w_euc_cost: Option<f64>,
     /// `theta_star`: the weight of the costs a segment crosses (Nav2's `w_traversal_cost`,
     /// default 2.0), 0..=1000.
+    #[schema(minimum = 0, maximum = 1000)]
     pub w_traversal_cost: Option<f64>,
     /// Deadline for the search in milliseconds, capped by the server's `--plan-timeout-ms`
     /// (also the default).
-    #[schema(example = 1000)]
+    #[schema(example = 1000, minimum = 0)]
     pub timeout_ms: Option<i64>,
     /// A robot's limits: the answer adds `itinerary`, the waypoints (after co-linear removal,
     /// via points kept) with the time the robot reaches each, and `stats.duration_s`. The
@@ -342,7 +344,8 @@ impl RouteRequest {
 
     /// The inflation radius in cells: `inflate`, or the robot radius in cells
     /// (⌈radius / resolution⌉, less a hair so that 0.25 m at 0.05 m is 5 cells, not 6) if
-    /// that is larger; at most `max` (400 beyond).
+    /// that is larger; at most `max` (422 `radius_too_large` beyond: the map's resolution
+    /// decides).
     pub fn inflation(&self, inflate: u32, geometry: &Geometry, max: u32) -> Result<u32, ApiError> {
         let Some(radius) = self.robot_radius else {
             return Ok(inflate);
@@ -350,7 +353,7 @@ impl RouteRequest {
         let resolution = geometry.frame_for("robot_radius")?.resolution();
         let cells = (radius / resolution - 1e-9).ceil().max(0.0);
         if cells > f64::from(max) {
-            return Err(ApiError::InvalidRequest(format!(
+            return Err(ApiError::RadiusTooLarge(format!(
                 "robot_radius {radius} m is {cells} cells at {resolution} m a cell; \
                  at most {max} cells"
             )));

@@ -153,7 +153,7 @@ pub struct TableStats {
             example = json!({"code": "map_not_found", "message": "no map with id warehouse2"})),
         (status = 413, description = "`table_too_large`: more than `--max-table-cells` entries; `payload_too_large` for a body over `--max-body-bytes`", body = ErrorBody,
             example = json!({"code": "table_too_large", "message": "the table has 10201 entries (101 sources x 101 destinations); the limit is 10000"})),
-        (status = 422, description = "`start_out_of_bounds` (a source off the map), `goal_out_of_bounds` (a destination), `no_frame` (metres on a map without a frame), `mask_mismatch`, or `plan_timeout` (the deadline passed before the table was complete)", body = ErrorBody,
+        (status = 422, description = "`radius_too_large` (a radius in metres that is too many cells at the map's resolution), `start_out_of_bounds` (a source off the map), `goal_out_of_bounds` (a destination), `no_frame` (metres on a map without a frame), `mask_mismatch`, or `plan_timeout` (the deadline passed before the table was complete)", body = ErrorBody,
             example = json!({"code": "start_out_of_bounds", "message": "sources[1] (40, 2) is outside the 20 x 10 map"})),
         (status = 503, description = "`overloaded` (with `Retry-After`): no worker could take the table; or `shutting_down`", body = ErrorBody,
             example = json!({"code": "overloaded", "message": "all planners are busy; retry shortly"})),

@@ -7,15 +7,32 @@ use serde::{Deserialize, Serialize};
 use std::time::Duration;
 use utoipa::ToSchema;
 
-/// A cell: `x` is the column (0 = left), `y` the row (0 = the first row of the map).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema, PartialEq, Eq)]
+/// A cell: `x` is the column (0 = left), `y` the row (0 = the first row of the map). Always an
+/// object: `[x, y]` is refused.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema, PartialEq, Eq)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"x": 1, "y": 2}))]
 pub struct Point {
     /// Column, 0 = left.
+    #[schema(format = Int64, minimum = 0, maximum = 4294967295_u64)]
     pub x: u32,
     /// Row, 0 = the first row of the uploaded text or matrix.
+    #[schema(format = Int64, minimum = 0, maximum = 4294967295_u64)]
     pub y: u32,
+}
+
+impl<'de> Deserialize<'de> for Point {
+    /// From `{"x", "y"}` only ([`super::body::object`]).
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Fields {
+            x: u32,
+            y: u32,
+        }
+        let Fields { x, y } = super::body::object(deserializer)?;
+        Ok(Point { x, y })
+    }
 }
 
 impl From<Point> for Cell {

@@ -14,8 +14,7 @@ use utoipa::ToSchema;
 
 /// A point of a request: a cell (`x` column, `y` row, whole numbers from 0) in the cell frame,
 /// metres in the map frame (y up) with `"frame": "world"`.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, ToSchema)]
 #[schema(example = json!({"x": 1, "y": 2}))]
 pub struct RequestPoint {
     /// Column, or world x in metres.
@@ -24,6 +23,20 @@ pub struct RequestPoint {
     /// Row, or world y in metres.
     #[schema(value_type = f64)]
     pub y: serde_json::Number,
+}
+
+impl<'de> Deserialize<'de> for RequestPoint {
+    /// From `{"x", "y"}` only, never `[x, y]` ([`super::body::object`]).
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Fields {
+            x: serde_json::Number,
+            y: serde_json::Number,
+        }
+        let Fields { x, y } = super::body::object(deserializer)?;
+        Ok(RequestPoint { x, y })
+    }
 }
 
 /// The coordinates a request's points and tolerances are in.
@@ -74,7 +87,14 @@ impl ParsedPoint {
         match frame {
             RequestFrame::Cell => {
                 let cell = |v: &serde_json::Number, axis: &str| {
+                    // JSON does not tell 3 from 3.0, and clients that keep numbers as floats
+                    // send the latter: a whole number is a cell either way.
                     v.as_u64()
+                        .or_else(|| {
+                            v.as_f64()
+                                .filter(|f| f.fract() == 0.0 && *f >= 0.0)
+                                .map(|f| f as u64)
+                        })
                         .and_then(|v| u32::try_from(v).ok())
                         .ok_or_else(|| {
                             ApiError::InvalidRequest(format!(
