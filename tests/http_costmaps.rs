@@ -359,7 +359,6 @@ async fn bad_costmap_settings_are_refused_with_their_names() {
             inflation(json!({"inflation_radius": -0.1})),
             "inflation_radius",
         ),
-        (inflation(json!({"inflation_radius": 12.9})), "256 cells"),
         (
             inflation(json!({"cost_scaling_factor": -1})),
             "cost_scaling_factor",
@@ -405,6 +404,12 @@ async fn bad_costmap_settings_are_refused_with_their_names() {
         let message = e["message"].as_str().unwrap();
         assert!(message.contains(field), "{body}: {message}");
     }
+    // Too many cells at this map's resolution: the map decides, so 422.
+    let e = api
+        .plan(&inflation(json!({"inflation_radius": 12.9})))
+        .await
+        .error(422, "radius_too_large");
+    assert!(e["message"].as_str().unwrap().contains("256 cells"), "{e}");
     let e = api
         .plan(&with(&base, "keepout_mask", json!("no-such-mask")))
         .await

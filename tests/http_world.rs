@@ -266,7 +266,6 @@ async fn every_new_field_refuses_bad_values_with_400() {
         ("goal_tolerance", json!("1"), ""),
         ("start_tolerance", json!(-1), "start_tolerance"),
         ("robot_radius", json!(-0.1), "robot_radius"),
-        ("robot_radius", json!(6.45), "64 cells"),
         ("allow_unknown", json!("yes"), ""),
         ("via", json!(many), "at most 64"),
         ("via", json!([{"x": 1.5, "y": 0}]), "via[0].x"),
@@ -281,6 +280,13 @@ async fn every_new_field_refuses_bad_values_with_400() {
         let message = body["message"].as_str().unwrap();
         assert!(message.contains(word), "{key}: {value} -> {message}");
     }
+    // A radius of more cells than allowed at this map's resolution: the map decides, so 422.
+    let radius = api.plan(&with(&base, "robot_radius", json!(6.45))).await;
+    let radius = radius.error(422, "radius_too_large");
+    assert!(
+        radius["message"].as_str().unwrap().contains("64 cells"),
+        "{radius}"
+    );
     // A world coordinate must be a number; a huge one is simply off the map.
     let world = with(&base, "frame", json!("world"));
     let huge = with(&world, "start", json!({"x": 1e300, "y": 0.5}));

@@ -74,11 +74,19 @@ fn document_is_openapi_3_1_and_covers_every_endpoint() {
     }
     // Options that take a number or a name say so in the schema, with exactly the values the
     // server takes.
-    let branches = |field: &str| fields[field]["oneOf"].as_array().cloned().unwrap_or_default();
+    let branches = |field: &str| {
+        fields[field]["oneOf"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+    };
     let neighborhood = branches("neighborhood");
     assert_eq!(neighborhood[0]["type"], "integer");
     assert_eq!(neighborhood[0]["enum"], serde_json::json!([4, 8, 16]));
-    assert_eq!(neighborhood[1]["enum"], serde_json::json!(["4", "8", "16", "16-8"]));
+    assert_eq!(
+        neighborhood[1]["enum"],
+        serde_json::json!(["4", "8", "16", "16-8"])
+    );
     let weight = branches("heuristic_weight");
     assert_eq!(weight[0]["minimum"], 0);
     assert_eq!(weight[1]["enum"], serde_json::json!(["adaptive"]));
@@ -86,5 +94,111 @@ fn document_is_openapi_3_1_and_covers_every_endpoint() {
     assert_eq!(
         algorithm[0]["enum"],
         serde_json::json!(["astar", "dijkstra", "improved_astar", "jps", "theta_star"])
+    );
+}
+
+/// Every `example` in the document, with the JSON pointer of the schema it illustrates.
+fn examples(
+    value: &serde_json::Value,
+    pointer: String,
+    out: &mut Vec<(String, serde_json::Value)>,
+) {
+    let escape = |key: &str| key.replace('~', "~0").replace('/', "~1");
+    match value {
+        serde_json::Value::Object(map) => {
+            // A media type or parameter has its example beside its `schema`; a schema holds its
+            // own.
+            let schema = match map.contains_key("schema") {
+                true => format!("{pointer}/schema"),
+                false => pointer.clone(),
+            };
+            if let Some(example) = map.get("example") {
+                out.push((schema.clone(), example.clone()));
+            }
+            match map.get("examples") {
+                // JSON Schema's `examples` (a list) or OpenAPI's (named Example objects).
+                Some(serde_json::Value::Array(list)) => {
+                    out.extend(list.iter().map(|e| (schema.clone(), e.clone())));
+                }
+                Some(serde_json::Value::Object(named)) => {
+                    out.extend(
+                        named
+                            .values()
+                            .filter_map(|e| Some((schema.clone(), e.get("value")?.clone()))),
+                    );
+                }
+                _ => {}
+            }
+            for (key, child) in map {
+                if key != "example" && key != "examples" {
+                    examples(child, format!("{pointer}/{}", escape(key)), out);
+                }
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for (i, child) in items.iter().enumerate() {
+                examples(child, format!("{pointer}/{i}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn every_example_in_the_document_validates_against_its_schema() {
+    let doc: serde_json::Value = serde_json::from_str(COMMITTED).unwrap();
+    let mut found = Vec::new();
+    examples(&doc, String::new(), &mut found);
+    assert!(found.len() > 50, "only {} examples found", found.len());
+    let mut wrong = Vec::new();
+    for (pointer, example) in &found {
+        // The document itself is the root, so that `#/components/schemas/…` resolves.
+        let mut root = doc.clone();
+        // A URI fragment: `{id}` percent-encoded.
+        let fragment = pointer
+            .replace('%', "%25")
+            .replace('{', "%7B")
+            .replace('}', "%7D");
+        root["$ref"] = serde_json::Value::String(format!("#{fragment}"));
+        let validator = jsonschema::draft202012::new(&root)
+            .unwrap_or_else(|e| panic!("{pointer} is not a schema: {e}"));
+        if let Err(error) = validator.validate(example) {
+            wrong.push(format!("{pointer}: {error} (example {example})"));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of {} examples do not validate:\n{}",
+        wrong.len(),
+        found.len(),
+        wrong.join("\n")
+    );
+}
+
+#[test]
+fn the_error_code_enum_lists_every_code_with_its_status() {
+    let doc: serde_json::Value = serde_json::from_str(COMMITTED).unwrap();
+    let schema = &doc["components"]["schemas"]["ErrorCode"];
+    let listed: Vec<&str> = schema["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    let codes: Vec<&str> = gridplan::http::error::ERROR_CODES
+        .iter()
+        .map(|(code, _, _)| *code)
+        .collect();
+    assert_eq!(listed, codes);
+    let description = schema["description"].as_str().unwrap();
+    for (code, status, _) in gridplan::http::error::ERROR_CODES {
+        assert!(
+            description.contains(&format!("`{code}` ({status})")),
+            "{code}"
+        );
+    }
+    assert_eq!(
+        doc["components"]["schemas"]["ErrorBody"]["properties"]["code"]["$ref"],
+        "#/components/schemas/ErrorCode"
     );
 }

@@ -16,7 +16,8 @@ use utoipa::ToSchema;
 /// The paper's five metrics plus generated nodes.
 #[derive(Debug, Serialize, ToSchema)]
 #[schema(example = json!({"path_cost": 52.38, "path_nodes": 45, "inflection_nodes": 7,
-    "expanded_nodes": 812, "generated_nodes": 2301, "search_time_us": 93.1, "total_time_us": 120.4}))]
+    "expanded_nodes": 812, "generated_nodes": 2301, "search_time_us": 93.1, "total_time_us": 120.4,
+    "fallback_used": false}))]
 pub struct PlanStats {
     /// The objective the planner minimised: the path length in cells (1 per straight step,
     /// √2 per diagonal, √5 per knight move), or on a cost layer the length weighted by the

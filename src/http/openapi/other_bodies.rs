@@ -313,5 +313,10 @@ fn map_yaml_answer(openapi: &mut OpenApi) {
     });
     if let Ok(yaml) = serde_json::from_value(yaml) {
         content.schema = Some(yaml);
+        // The example as the schema sees it: the YAML read.
+        content.example = Some(json!({
+            "image": "5d2a7b0c9e4f1a36.pgm", "mode": "trinary", "resolution": 0.1,
+            "origin": [2.0, 3.0, 1.0], "negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196
+        }));
     }
 }

@@ -12,7 +12,7 @@
 
 use serde_json::{json, Value};
 use utoipa::openapi::extensions::Extensions;
-use utoipa::openapi::schema::{AdditionalProperties, Object, Schema, SchemaType};
+use utoipa::openapi::schema::{AdditionalProperties, Object, Schema, SchemaType, Type};
 use utoipa::openapi::{OpenApi, RefOr};
 use utoipa::Modify;
 
@@ -158,21 +158,16 @@ fn option_rules() -> Value {
     })
 }
 
-/// A rule as a component: utoipa's `Schema` has no `anyOf` beside other keys, so the rule's
-/// `anyOf` goes in as the object's one extension (see above).
+/// A rule as a component: an object whose one extension is `allOf: [rule]`. utoipa's `Schema`
+/// has no `anyOf` beside other keys; and client generators read such a component as a model
+/// without fields of its own (they take the properties of inline `allOf` members and leave
+/// their `anyOf` to the server), where a top-level `anyOf` would make them build a union.
 fn rule_schema(rule: Value) -> Object {
     let mut schema = Object::new();
-    schema.schema_type = SchemaType::AnyValue;
+    schema.schema_type = SchemaType::Type(Type::Object);
+    schema.description = rule["description"].as_str().map(String::from);
     let mut extensions = Extensions::default();
-    if let Value::Object(rule) = rule {
-        for (key, value) in rule {
-            if key == "description" {
-                schema.description = value.as_str().map(String::from);
-            } else {
-                extensions.insert(key, value);
-            }
-        }
-    }
+    extensions.insert("allOf".into(), json!([rule]));
     schema.extensions = Some(extensions);
     schema
 }
