@@ -44,6 +44,7 @@ pub struct BatchPlanRequest {
     /// Id of a stored map. Give this or `map`.
     pub map_id: Option<String>,
     /// An inline map, parsed once for all the items; it is not stored.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub map: Option<MapJson>,
     /// Any `POST /plan` option, for every item (not `map_id` or `map`).
     #[schema(value_type = Object)]

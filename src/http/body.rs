@@ -85,6 +85,25 @@ where
     deserializer.deserialize_map(ObjectVisitor(PhantomData))
 }
 
+/// [`object`] for an optional field (`null` or absent is `None`), as
+/// `#[serde(default, deserialize_with = "optional_object")]`: nested structs too are objects,
+/// never arrays.
+pub fn optional_object<'de, D, T>(deserializer: D) -> Result<Option<T>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    struct ObjectOnly<T>(T);
+
+    impl<'de, T: Deserialize<'de>> Deserialize<'de> for ObjectOnly<T> {
+        fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+            object(deserializer).map(ObjectOnly)
+        }
+    }
+
+    Ok(Option::<ObjectOnly<T>>::deserialize(deserializer)?.map(|o| o.0))
+}
+
 /// Longest serde message kept, in characters: its own words (the list of known fields is about
 /// 300) plus shortened quotes.
 const MAX_JSON_MESSAGE_CHARS: usize = 1000;

@@ -55,6 +55,7 @@ pub struct ComparePlansRequest {
     /// Id of a stored map. Give this or `map`.
     pub map_id: Option<String>,
     /// An inline map, parsed once for all the variants; it is not stored.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub map: Option<MapJson>,
     /// Where every variant's path starts.
     #[schema(value_type = RequestPoint)]

@@ -23,8 +23,10 @@ use std::collections::HashMap;
 pub enum Upload {
     /// Moving AI `.map` text.
     Text(Bytes),
-    /// Some JSON map form.
+    /// Some JSON map form, told apart by its keys.
     Json(Bytes),
+    /// The JSON map form its media type names.
+    JsonAs(JsonForm, Bytes),
     /// The parts of a multipart Nav2 bundle.
     Bundle {
         /// The map YAML.
@@ -36,10 +38,19 @@ pub enum Upload {
     },
 }
 
+/// The media type of the JSON grid (`rows` or `cells`) alone.
+pub const GRID_MEDIA_TYPE: &str = "application/vnd.gridplan.grid+json";
+/// The media type of the JSON Nav2 bundle (`yaml`, `image_base64`) alone.
+pub const BUNDLE_MEDIA_TYPE: &str = "application/vnd.gridplan.nav2-bundle+json";
+/// The media type of the JSON `OccupancyGrid` (`info`, `data`) alone.
+pub const OCCUPANCY_GRID_MEDIA_TYPE: &str = "application/vnd.gridplan.occupancy-grid+json";
+
 /// The media types `POST /maps` reads, for the 415 message.
 const ACCEPTED: &str = "text/plain (a Moving AI .map), application/json (rows or cells, a Nav2 \
-    bundle as {\"yaml\", \"image_base64\"}, or an OccupancyGrid) or multipart/form-data (parts \
-    `yaml` and `image`)";
+    bundle as {\"yaml\", \"image_base64\"}, or an OccupancyGrid; or each alone as \
+    application/vnd.gridplan.grid+json, application/vnd.gridplan.nav2-bundle+json, \
+    application/vnd.gridplan.occupancy-grid+json) or multipart/form-data (parts `yaml` and \
+    `image`)";
 
 /// Reads the request's body and tells its form from its content type; a multipart body is
 /// split into its parts. Both readers keep to `--max-body-bytes` (413 `payload_too_large`): the
@@ -62,6 +73,9 @@ pub async fn read_upload(request: Request, limit: usize) -> Result<Upload, ApiEr
     let body = read_body(Bytes::from_request(request, &()).await, limit)?;
     match media_type.as_str() {
         "application/json" => Ok(Upload::Json(body)),
+        GRID_MEDIA_TYPE => Ok(Upload::JsonAs(JsonForm::Grid, body)),
+        BUNDLE_MEDIA_TYPE => Ok(Upload::JsonAs(JsonForm::Bundle, body)),
+        OCCUPANCY_GRID_MEDIA_TYPE => Ok(Upload::JsonAs(JsonForm::OccupancyGrid, body)),
         "text/plain" => Ok(Upload::Text(body)),
         // curl's default form type, or none at all: sniff, as before robot maps.
         "" | "application/x-www-form-urlencoded" | "application/octet-stream" => {
@@ -140,9 +154,12 @@ async fn read_multipart(request: Request, limit: usize) -> Result<Upload, ApiErr
 
 /// Which JSON form a body's keys say it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum JsonForm {
+pub enum JsonForm {
+    /// `rows` or `cells`.
     Grid,
+    /// `yaml` and `image_base64`.
     Bundle,
+    /// `info` and `data`.
     OccupancyGrid,
 }
 
@@ -203,20 +220,30 @@ impl Upload {
                 let yaml = parse_map_yaml(&yaml)?;
                 Ok((load_nav2(&yaml, &image, limits)?, name, MapFormat::Nav2))
             }
-            Upload::Json(body) => match json_form(&body)? {
-                JsonForm::Grid => {
-                    let (map, name) = parse_json::<MapJson>(&body)?.into_map(limits)?;
-                    Ok((map, name, MapFormat::Json))
-                }
-                JsonForm::Bundle => {
-                    let (map, name) = parse_json::<BundleJson>(&body)?.into_map(limits)?;
-                    Ok((map, name, MapFormat::Nav2))
-                }
-                JsonForm::OccupancyGrid => {
-                    let (map, name) = parse_json::<OccupancyGridJson>(&body)?.into_map(limits)?;
-                    Ok((map, name, MapFormat::OccupancyGrid))
-                }
-            },
+            Upload::JsonAs(form, body) => json_map(form, &body, limits),
+            Upload::Json(body) => json_map(json_form(&body)?, &body, limits),
+        }
+    }
+}
+
+/// The JSON map of `form` in `body`, its name and its format.
+fn json_map(
+    form: JsonForm,
+    body: &[u8],
+    limits: &MapLimits,
+) -> Result<(MapData, Option<String>, MapFormat), ApiError> {
+    match form {
+        JsonForm::Grid => {
+            let (map, name) = parse_json::<MapJson>(body)?.into_map(limits)?;
+            Ok((map, name, MapFormat::Json))
+        }
+        JsonForm::Bundle => {
+            let (map, name) = parse_json::<BundleJson>(body)?.into_map(limits)?;
+            Ok((map, name, MapFormat::Nav2))
+        }
+        JsonForm::OccupancyGrid => {
+            let (map, name) = parse_json::<OccupancyGridJson>(body)?.into_map(limits)?;
+            Ok((map, name, MapFormat::OccupancyGrid))
         }
     }
 }

@@ -139,6 +139,8 @@ pub struct MapList {
 ///   a Nav2 bundle `{"yaml", "image_base64"}`, or a `nav_msgs/OccupancyGrid` (`info`, `data`
 ///   lower-left first; −1 unknown, at or above `lethal_threshold` (default 100) occupied, 1..99
 ///   kept as graded values), told apart by their keys.
+/// - each JSON form alone, under its own media type: `application/vnd.gridplan.grid+json`,
+///   `application/vnd.gridplan.nav2-bundle+json`, `application/vnd.gridplan.occupancy-grid+json`.
 /// - `multipart/form-data`: a Nav2 bundle as the parts `yaml` (the map YAML) and `image` (PGM,
 ///   PNG or BMP; the YAML's `image:` name is then only informative), and optionally `name`.
 ///
@@ -151,6 +153,9 @@ pub struct MapList {
 #[utoipa::path(post, path = "/maps", tag = "maps",
     request_body(content(
         (MapUploadJson = "application/json"),
+        (crate::http::types::MapJson = "application/vnd.gridplan.grid+json"),
+        (crate::http::map_forms::BundleJson = "application/vnd.gridplan.nav2-bundle+json"),
+        (crate::http::map_forms::OccupancyGridJson = "application/vnd.gridplan.occupancy-grid+json"),
         (BundleParts = "multipart/form-data"),
         (String = "text/plain", example = "type octile\nheight 2\nwidth 3\nmap\n..@\n...\n")
     )),

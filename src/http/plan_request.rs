@@ -51,6 +51,7 @@ pub struct CreatePlanRequest {
     /// Id of a stored map. Give this or `map`.
     pub map_id: Option<String>,
     /// An inline map for one-shot requests, in either JSON form; it is not stored.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub map: Option<MapJson>,
     /// Where the path starts: a cell, or metres with `"frame": "world"`.
     pub start: RequestPoint,
@@ -163,6 +164,7 @@ pub struct CreatePlanRequest {
     /// (⌊252·exp(−k·(d − inscribed_radius))⌋ at distance d, 253 within the inscribed radius,
     /// 254 on an obstacle) and `astar`, `dijkstra`, `improved_astar` and `theta_star` pay to
     /// cross them. Cached per map and parameters.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub inflation: Option<InflationJson>,
     /// Use the map's own grey levels as costs (Nav2's `trinary_costmap: false`): an occupancy
     /// value v of 1..99 costs ⌊v/100·254⌋. Default `false`: they are free.
@@ -196,6 +198,7 @@ pub struct CreatePlanRequest {
     /// via points kept) with the time the robot reaches each, and `stats.duration_s`. The
     /// robot drives each straight piece from rest to rest with a trapezoidal speed profile and
     /// turns in place at each waypoint, as Open-RMF schedules a differential-drive robot.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub motion: Option<MotionJson>,
     /// A Nav2 speed-filter mask capping the speed cell by cell, with its filter info (needs
     /// `motion`). A mask value v of 1..100 limits the speed to v · multiplier + base: percent of
@@ -203,6 +206,7 @@ pub struct CreatePlanRequest {
     /// `max_speed`; no limit below 0); a limit of 0, and a value of 0, mean no limit; an unknown
     /// cell keeps the limit in force — all as Nav2's speed filter. Speeds change within the
     /// acceleration limit before a slower cell is entered.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub speed_mask: Option<SpeedMaskJson>,
 }
 

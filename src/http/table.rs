@@ -60,6 +60,7 @@ pub struct CreateTableRequest {
     /// (default 10 000) entries in all: 413 `table_too_large`.
     pub destinations: Option<Vec<RequestPoint>>,
     /// How the table is computed and on which map variant.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub options: Option<TableOptions>,
 }
 
@@ -86,6 +87,7 @@ pub struct TableOptions {
     pub inflate: Option<u32>,
     /// As in `/plan`: plan on a cost layer with Nav2's inflation (`costs` are then the
     /// weighted objective `/plan` reports as `path_cost`, `lengths` the lengths).
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub inflation: Option<InflationJson>,
     /// As in `/plan`: the map's grey levels as costs.
     pub use_map_costs: Option<bool>,

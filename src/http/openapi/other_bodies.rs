@@ -60,6 +60,17 @@ impl Modify for OtherBodies {
             }),
             json!([one_map()]),
         );
+        // Fields the server reads past, whatever they hold.
+        patch(
+            "MapMetaData",
+            json!({"map_load_time": {"oneOf": [{}]}}),
+            json!([]),
+        );
+        patch(
+            "OccupancyGridJson",
+            json!({"header": {"oneOf": [{}]}}),
+            json!([]),
+        );
         patch(
             "SpeedMaskJson",
             json!({"type": {"enum": ["percent", "absolute"]}}),
