@@ -150,3 +150,58 @@ async fn each_json_map_form_has_its_own_media_type() {
         );
     }
 }
+
+/// The plan body's schema and the server agree on which options combine: a body the document
+/// allows is never a 400, one it forbids always is.
+#[tokio::test]
+async fn the_document_and_the_server_agree_on_which_options_combine() {
+    let document: Value = serde_json::from_str(include_str!("../openapi/openapi.json")).unwrap();
+    let mut root = document.clone();
+    root["$ref"] = json!("#/components/schemas/CreatePlanRequest");
+    let schema = jsonschema::draft202012::new(&root).unwrap();
+    let api = Api::default_config();
+    let id = api.upload(&["....".into(), "....".into()]).await;
+    let base = json!({"map_id": id, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 1}});
+    let cases = [
+        json!({}),
+        json!({"meeting": "optimal"}),
+        json!({"meeting": "optimal", "bidirectional": true}),
+        json!({"algorithm": "improved_astar", "meeting": "optimal"}),
+        json!({"algorithm": "improved_astar", "meeting": "optimal", "bidirectional": false}),
+        json!({"adaptive_formula": "exp_l_over_p_plus_v"}),
+        json!({"adaptive_formula": "exp_l_over_p_plus_v", "heuristic_weight": "adaptive"}),
+        json!({"adaptive_formula": "exp_l_over_p_plus_v", "heuristic_weight": 1.5}),
+        json!({"algorithm": "improved_astar", "adaptive_formula": "exp_l_over_p_plus_v"}),
+        json!({"algorithm": "improved_astar", "preset": "balanced", "meeting": "optimal"}),
+        json!({"algorithm": "improved_astar", "preset": "balanced", "neighborhood": 4}),
+        json!({"algorithm": "improved_astar", "preset": "balanced", "use_map_costs": true}),
+        json!({"preset": "paper"}),
+        json!({"algorithm": "astar", "preset": null}),
+        json!({"algorithm": "jps", "neighborhood": 4}),
+        json!({"algorithm": "jps", "neighborhood": "8", "smoothing": "bezier"}),
+        json!({"algorithm": "jps", "heuristic_weight": 1}),
+        json!({"algorithm": "jps", "turn_penalty": false}),
+        json!({"algorithm": "jps", "use_map_costs": true}),
+        json!({"algorithm": "theta_star", "use_map_costs": true, "w_euc_cost": 2}),
+        json!({"algorithm": "theta_star", "bidirectional": true}),
+        json!({"w_traversal_cost": 1}),
+        json!({"speed_mask": {"map_id": id, "type": "percent"}}),
+        json!({"neighborhood": "16-8", "heuristic": "euclidean", "turn_penalty": "heading"}),
+        json!({"map": {"rows": ["...."]}}),
+        json!({"start": {"x": 1.5, "y": 0}}),
+        json!({"start": {"x": 1.0, "y": 0}}),
+    ];
+    for extra in cases {
+        let mut body = base.clone();
+        for (key, value) in extra.as_object().unwrap() {
+            body[key] = value.clone();
+        }
+        let allowed = schema.is_valid(&body);
+        let status = api.plan(&body).await.status;
+        assert_eq!(
+            allowed,
+            status != 400,
+            "{extra}: the document says {allowed}, the server {status}"
+        );
+    }
+}

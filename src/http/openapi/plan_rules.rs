@@ -112,8 +112,18 @@ fn option_rules() -> Value {
     }});
     let algorithm = |names: Value| json!({"properties": {"algorithm": {"enum": names}}});
     // `adaptive_formula` needs the adaptive weight; `meeting` a bidirectional search.
-    let formula_needs = |weight: Value| json!({"anyOf": [unset(&["adaptive_formula"]), {"properties": {"heuristic_weight": weight}}]});
-    let meeting_needs = |bidirectional: Value| json!({"anyOf": [unset(&["meeting"]), {"properties": {"bidirectional": bidirectional}}]});
+    // With `preset`'s defaults (`required` false) the field may also be left out.
+    let needs = |option: &str, field: &str, value: Value, required: bool| {
+        let mut has = json!({"properties": {field: value}});
+        if required {
+            has["required"] = json!([field]);
+        }
+        json!({"anyOf": [unset(&[option]), has]})
+    };
+    let formula_needs =
+        |weight: Value, required| needs("adaptive_formula", "heuristic_weight", weight, required);
+    let meeting_needs =
+        |bidirectional: Value, required| needs("meeting", "bidirectional", bidirectional, required);
     json!({
         "description": "Options that combine, by algorithm. `astar` and `dijkstra`: no \
             `preset`; `adaptive_formula` only with `heuristic_weight: \"adaptive\"`, `meeting` \
@@ -127,15 +137,15 @@ fn option_rules() -> Value {
             {"allOf": [
                 algorithm(json!(["astar", "dijkstra", null])),
                 unset(&["preset", "w_euc_cost", "w_traversal_cost"]),
-                formula_needs(json!({"const": "adaptive"})),
-                meeting_needs(json!({"const": true}))
+                formula_needs(json!({"const": "adaptive"}), true),
+                meeting_needs(json!({"const": true}), true)
             ]},
             {"allOf": [
                 given("algorithm", json!({"const": "improved_astar"})),
                 {"properties": {"preset": {"enum": ["paper", null]}}},
                 unset(&["w_euc_cost", "w_traversal_cost"]),
-                formula_needs(json!({"enum": ["adaptive", null]})),
-                meeting_needs(json!({"enum": [true, null]}))
+                formula_needs(json!({"enum": ["adaptive", null]}), false),
+                meeting_needs(json!({"enum": [true, null]}), false)
             ]},
             {"allOf": [
                 given("algorithm", json!({"const": "improved_astar"})),
