@@ -181,6 +181,8 @@ fn schemathesis_finds_no_failure_in_any_operation() {
             .current_dir(&dir)
             .env("SCHEMATHESIS_HOOKS", "hooks")
             .env("PYTHONPATH", support(""))
+            // No `__pycache__` beside the hooks in the source tree.
+            .env("PYTHONDONTWRITEBYTECODE", "1")
             .arg("--config-file")
             .arg(support("schemathesis.toml"))
             .arg("run")
