@@ -55,6 +55,7 @@ pub struct ComparePlansRequest {
     /// Id of a stored map. Give this or `map`.
     pub map_id: Option<String>,
     /// An inline map, parsed once for all the variants; it is not stored.
+    #[serde(default, deserialize_with = "super::body::optional_object")]
     pub map: Option<MapJson>,
     /// Where every variant's path starts.
     #[schema(value_type = RequestPoint)]
@@ -243,7 +244,16 @@ fn variant_requests(
     let mut shared = Map::new();
     for (key, point) in [("start", &request.start), ("goal", &request.goal)] {
         match point {
-            Some(point) if !point.is_null() => shared.insert(key.into(), point.clone()),
+            // Checked here, once: a bad point is the comparison's 400, not every variant's.
+            Some(point) if !point.is_null() => {
+                RequestPoint::deserialize(point).map_err(|e| {
+                    ApiError::InvalidRequest(format!(
+                        "invalid `{key}`: {}",
+                        shorten(&e.to_string())
+                    ))
+                })?;
+                shared.insert(key.into(), point.clone())
+            }
             _ => return Err(ApiError::InvalidRequest(format!("missing field `{key}`"))),
         };
     }
