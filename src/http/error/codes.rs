@@ -40,6 +40,7 @@ pub const ERROR_CODES: &[(&str, u16, &str)] = &[
     ("shutting_down", 503, "the server is shutting down"),
     ("internal", 500, "an internal error (logged, never detailed)"),
     ("storage_failed", 507, "writing or removing a map in `--data-dir` failed"),
+    ("store_unavailable", 503, "the shared map store (`--store`, Redis) cannot be reached: an upload or delete was not made, or a map this replica does not cache cannot be looked up"),
     ("unauthorized", 401, "with `--api-keys`: no key or an unknown key"),
     ("forbidden", 403, "with `--api-keys`: the key's role is too low"),
     ("rate_limited", 429, "with `--rate-limit`: the budget is spent; see `Retry-After`"),
@@ -152,6 +153,7 @@ mod tests {
             ApiError::ShuttingDown,
             ApiError::Internal(String::new()),
             ApiError::Storage(StorageError(std::io::Error::other("x"))),
+            ApiError::StoreUnavailable(crate::store::StoreUnavailable),
             ApiError::Unauthorized,
             ApiError::Forbidden {
                 name: String::new(),
@@ -173,6 +175,12 @@ mod tests {
             errors.push(route(plan.clone(), true));
             errors.push(route(plan.clone(), false));
             errors.push(ApiError::Plan(plan));
+        }
+        for code in ["start_blocked", "goal_blocked", "via_blocked"] {
+            errors.push(ApiError::BlockedByInflation {
+                code,
+                message: String::new(),
+            });
         }
         for error in &errors {
             // Exhaustive on purpose: see above.
@@ -202,6 +210,8 @@ mod tests {
                 | ApiError::ShuttingDown
                 | ApiError::Internal(_)
                 | ApiError::Storage(_)
+                | ApiError::StoreUnavailable(_)
+                | ApiError::BlockedByInflation { .. }
                 | ApiError::Unauthorized
                 | ApiError::Forbidden { .. }
                 | ApiError::RateLimited(_) => {}
