@@ -84,6 +84,7 @@ fn random_query(rng: &mut Rng, grid: &Grid, neighborhood: Neighborhood) -> Table
         neighborhood,
         cost_travel_multiplier: 0.0,
         method: MethodChoice::Auto,
+        forward_only: false,
     }
 }
 
@@ -273,6 +274,7 @@ fn moving_ai_scenarios_meet_their_published_optimal_lengths() {
             neighborhood: Neighborhood::Eight,
             cost_travel_multiplier: 0.0,
             method: MethodChoice::Auto,
+            forward_only: false,
         };
         let auto = table(&map, &query, &mut Scratch::default(), &Stop::never()).unwrap();
         for method in [TableMethod::DijkstraPerSource, TableMethod::JpsPerPair] {
@@ -299,6 +301,7 @@ fn points_off_the_map_are_errors_and_a_passed_deadline_stops() {
         neighborhood: Neighborhood::Eight,
         cost_travel_multiplier: 0.0,
         method: MethodChoice::Dijkstra,
+        forward_only: false,
     };
     let (mut scratch, never) = (Scratch::default(), Stop::never());
     let error = table(&grid, &query, &mut scratch, &never).unwrap_err();

@@ -9,9 +9,9 @@ use super::error::ApiError;
 use super::lookup::stored_map;
 use super::world::{Geometry, RequestFrame, ToWorld};
 use super::AppState;
-use crate::grid::{shorten, CostLayer, MapParts};
+use crate::grid::{shorten, Cell, CostLayer, MapParts};
 use crate::maps::StoredMap;
-use crate::path::{itinerary, FilterType, MotionLimits, SpeedFilter, SpeedMask};
+use crate::path::{itinerary, FilterType, MotionLimits, SpeedFilter, SpeedMask, Timed};
 use crate::search::Plan;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -196,12 +196,7 @@ impl Timing {
             // Every leg after the first starts where the one before ended.
             waypoints.extend(own.iter().skip(usize::from(i > 0)));
         }
-        let mask = self.mask.as_ref().map(|(map, filter)| SpeedMask {
-            map: map.prepared.parts(),
-            filter: *filter,
-        });
-        let times = itinerary(&waypoints, self.cell_size, &self.limits, mask.as_ref())
-            .map_err(|e| ApiError::InvalidRequest(format!("motion: {e}")))?;
+        let times = self.times(&waypoints)?;
         let turns = self.limits.turns_take_time();
         let points = waypoints.iter().zip(&times).map(|(&cell, time)| {
             let (x, y) = match world {
@@ -219,5 +214,23 @@ impl Timing {
             points: points.collect(),
             duration_s: times.last().map_or(0.0, |t| t.arrive),
         })
+    }
+
+    /// Seconds to the end of `path` (a plan's path, source first): the `duration_s` of the
+    /// itinerary along its waypoints after co-linear removal, as [`itinerary`](Self::itinerary)
+    /// times a plan without waypoints of its own — a `/table` entry's duration.
+    pub fn duration(&self, path: &[Cell]) -> Result<f64, ApiError> {
+        let times = self.times(&crate::path::remove_collinear(path))?;
+        Ok(times.last().map_or(0.0, |t| t.arrive))
+    }
+
+    /// The arrival and departure times at `waypoints`.
+    fn times(&self, waypoints: &[Cell]) -> Result<Vec<Timed>, ApiError> {
+        let mask = self.mask.as_ref().map(|(map, filter)| SpeedMask {
+            map: map.prepared.parts(),
+            filter: *filter,
+        });
+        itinerary(waypoints, self.cell_size, &self.limits, mask.as_ref())
+            .map_err(|e| ApiError::InvalidRequest(format!("motion: {e}")))
     }
 }

@@ -12,6 +12,7 @@ use super::cost_request::{CostRequest, InflationJson};
 use super::error::{ApiError, ErrorBody};
 use super::lookup::stored_map;
 use super::map_variant::{geometry, VariantRequest};
+use super::motion_request::{MotionJson, MotionRequest, SpeedMaskJson, Timing};
 use super::plan_request::NumberOrName;
 use super::types::micros;
 use super::world::{Endpoint, Geometry, ParsedPoint, RequestFrame, RequestPoint};
@@ -19,9 +20,9 @@ use super::AppState;
 use crate::exec::MapSource;
 use crate::grid::Cell;
 use crate::search::{
-    choose_table_method, CostTable, MethodChoice, Neighborhood, PlanError, Row, SearchStats, Stop,
-    StopReason, TableError, TableJob, TableQuery, DEFAULT_COST_TRAVEL_MULTIPLIER,
-    MAX_COST_TRAVEL_MULTIPLIER,
+    choose_table_method, table_row_major, CostTable, MethodChoice, Neighborhood, PlanError, Row,
+    SearchStats, Stop, StopReason, TableError, TableJob, TableQuery,
+    DEFAULT_COST_TRAVEL_MULTIPLIER, MAX_COST_TRAVEL_MULTIPLIER,
 };
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -44,7 +45,8 @@ pub fn router() -> Router<AppState> {
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"map_id": "warehouse", "sources": [{"x": 1, "y": 1}, {"x": 8, "y": 2}],
-    "destinations": [{"x": 18, "y": 1}, {"x": 2, "y": 8}, {"x": 10, "y": 8}]}))]
+    "destinations": [{"x": 18, "y": 1}, {"x": 2, "y": 8}, {"x": 10, "y": 8}],
+    "options": {"motion": {"max_speed": 0.5}}}))]
 pub struct CreateTableRequest {
     /// Id of a stored map.
     pub map_id: String,
@@ -66,7 +68,8 @@ pub struct CreateTableRequest {
 /// The settings of a table: `/plan`'s map-variant options, the moves, and the method.
 #[derive(Debug, Default, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"method": "auto", "robot_radius": 0.2, "timeout_ms": 2000}))]
+#[schema(example = json!({"method": "auto", "robot_radius": 0.2, "timeout_ms": 2000,
+    "motion": {"max_speed": 0.5, "max_acceleration": 0.25, "max_yaw_rate": 1.0}}))]
 pub struct TableOptions {
     /// `auto` (default: the cheaper of the two, measured on the first row), `dijkstra` (one
     /// search per source, or per destination when there are fewer) or `jps` (one Jump Point
@@ -99,12 +102,18 @@ pub struct TableOptions {
     /// `--plan-timeout-ms` (also the default). Past it: 422 `plan_timeout`.
     #[schema(example = 2000)]
     pub timeout_ms: Option<i64>,
+    /// As in `/plan`: a robot's limits. The answer adds `durations`, each entry's timed
+    /// itinerary's `duration_s`; Dijkstra then always runs from the sources.
+    pub motion: Option<MotionJson>,
+    /// As in `/plan`: a Nav2 speed-filter mask capping the speed cell by cell (needs `motion`).
+    pub speed_mask: Option<SpeedMaskJson>,
 }
 
 /// A cost table.
 #[derive(Debug, Serialize, ToSchema)]
 #[schema(example = json!({"costs": [[17.0, 7.0710678118654755, null], [10.0, null, 6.0]],
     "lengths": [[17.0, 7.0710678118654755, null], [10.0, null, 6.0]],
+    "durations": [[34.0, 14.142135623730951, null], [20.0, null, 12.0]],
     "method": "jps_per_pair",
     "stats": {"sources": 2, "destinations": 3, "expanded_nodes": 61, "total_time_us": 142.0}}))]
 pub struct TableResponse {
@@ -118,6 +127,14 @@ pub struct TableResponse {
     /// `stats.length_m`). Equal to `costs` on a uniform map in the cell frame.
     #[schema(value_type = Vec<Vec<Option<f64>>>)]
     pub lengths: Vec<Vec<Option<f64>>>,
+    /// With `motion`: seconds from `sources[i]` to `destinations[j]`, the `stats.duration_s`
+    /// of the timed itinerary along that entry's path (its waypoints after co-linear removal,
+    /// timed as `/plan` times them); `null` where `costs` is. The path is the one `/plan` with
+    /// `algorithm` `jps` (method `jps_per_pair`) or `dijkstra` (`dijkstra_per_source`) finds
+    /// between the same cells; other optimal paths have the same cost but may turn elsewhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Vec<Vec<Option<f64>>>>)]
+    pub durations: Option<Vec<Vec<Option<f64>>>>,
     /// Which method ran: `dijkstra_per_source`, `dijkstra_per_destination` or `jps_per_pair`.
     #[schema(example = "dijkstra_per_source")]
     pub method: &'static str,
@@ -141,19 +158,19 @@ pub struct TableStats {
 /// Compute a cost table.
 ///
 /// The least cost from each source to each destination on a stored map, for assigning tasks
-/// to robots. The searches run on the planning pool, spread over its workers, under one
+/// to robots; with `motion`, also how long each trip takes. The searches run on the planning pool, spread over its workers, under one
 /// deadline; they stop when the client disconnects.
 #[utoipa::path(post, path = "/table", tag = "plan",
     request_body = CreateTableRequest,
     responses(
         (status = 200, description = "The table", body = TableResponse),
-        (status = 400, description = "`invalid_request`: malformed JSON, unknown fields, empty `sources` or `destinations`, a point that is not a whole cell (cell frame) or finite metres (world frame), an unknown `method`, `jps` on a cost layer or with 4 neighbours, a neighborhood other than 4 or 8, an invalid map-variant option (as in `/plan`), a negative `timeout_ms`", body = ErrorBody,
+        (status = 400, description = "`invalid_request`: malformed JSON, unknown fields, empty `sources` or `destinations`, a point that is not a whole cell (cell frame) or finite metres (world frame), an unknown `method`, `jps` on a cost layer or with 4 neighbours, a neighborhood other than 4 or 8, an invalid map-variant option (as in `/plan`), a negative `timeout_ms`; `motion` or `speed_mask` as `/plan` refuses them (a speed that is not a finite number above 0, a `speed_mask` without `motion`, ...), or a duration that overflows", body = ErrorBody,
             example = json!({"code": "invalid_request", "message": "sources must hold at least one point"})),
-        (status = 404, description = "`map_not_found`: no such map (or keep-out mask)", body = ErrorBody,
+        (status = 404, description = "`map_not_found`: no such map (or keep-out or speed mask)", body = ErrorBody,
             example = json!({"code": "map_not_found", "message": "no map with id warehouse2"})),
         (status = 413, description = "`table_too_large`: more than `--max-table-cells` entries; `payload_too_large` for a body over `--max-body-bytes`", body = ErrorBody,
             example = json!({"code": "table_too_large", "message": "the table has 10201 entries (101 sources x 101 destinations); the limit is 10000"})),
-        (status = 422, description = "`start_out_of_bounds` (a source off the map), `goal_out_of_bounds` (a destination), `no_frame` (metres on a map without a frame), `mask_mismatch`, or `plan_timeout` (the deadline passed before the table was complete)", body = ErrorBody,
+        (status = 422, description = "`start_out_of_bounds` (a source off the map), `goal_out_of_bounds` (a destination), `no_frame` (metres, or `motion` in the world frame, on a map without a frame), `mask_mismatch` (a keep-out or speed mask of another size or frame), or `plan_timeout` (the deadline passed before the table was complete)", body = ErrorBody,
             example = json!({"code": "start_out_of_bounds", "message": "sources[1] (40, 2) is outside the 20 x 10 map"})),
         (status = 503, description = "`overloaded` (with `Retry-After`): no worker could take the table; or `shutting_down`", body = ErrorBody,
             example = json!({"code": "overloaded", "message": "all planners are busy; retry shortly"})),
@@ -169,15 +186,20 @@ pub async fn create_table(
     let map = stored_map(&state, request.map_id.clone()).await?;
     let geometry = geometry(&map);
     let query = settings.query(&geometry)?;
+    let frame = settings.variant.frame;
+    let motion = settings.motion.clone();
+    let timing = MotionRequest::on_map(motion, &state, map.prepared.parts(), &geometry, frame)
+        .await?
+        .map(Arc::new);
     let source = settings.variant.source(&state, &map).await?;
-    let table = Run::new(&state, settings.timeout)
-        .table(source, query)
+    let (table, durations) = Run::new(&state, settings.timeout)
+        .table(source, query, timing)
         .await?;
-    let unit = match settings.variant.frame {
+    let unit = match frame {
         RequestFrame::World => geometry.frame.map(|f| f.resolution()),
         RequestFrame::Cell => None,
     };
-    Ok(Json(response(&table, unit, received)))
+    Ok(Json(response(&table, durations, unit, received)))
 }
 
 /// The request, checked before its map is looked at.
@@ -189,6 +211,8 @@ struct Settings {
     multiplier: f64,
     variant: VariantRequest,
     timeout: Duration,
+    /// With `motion`: the limits and speed mask, checked as `/plan` checks them.
+    motion: Option<MotionRequest>,
 }
 
 impl Settings {
@@ -241,6 +265,7 @@ impl Settings {
                 costs,
             )?,
             timeout: timeout(o.timeout_ms, state.config.plan_timeout_ms)?,
+            motion: MotionRequest::read(o.motion.as_ref(), o.speed_mask.as_ref())?,
         })
     }
 
@@ -267,6 +292,8 @@ impl Settings {
             neighborhood: self.neighborhood,
             cost_travel_multiplier: self.multiplier,
             method: self.method,
+            // Durations are of `/plan`'s paths: a tree's from its source.
+            forward_only: self.motion.is_some(),
         })
     }
 }
@@ -345,8 +372,18 @@ impl Drop for Run<'_> {
     }
 }
 
-/// What a row job gives back.
-type Rows = Result<(Vec<(usize, Row)>, u64), TableError>;
+/// A row a job filled: its number, its entries and, with `motion`, their durations (else empty).
+struct FilledRow {
+    row: usize,
+    entries: Row,
+    durations: Vec<Option<Result<f64, ApiError>>>,
+}
+
+/// What a row job gives back: its rows and the cells expanded.
+type Rows = Result<(Vec<FilledRow>, u64), TableError>;
+
+/// With `motion`: the durations, row-major.
+type Durations = Option<Vec<Option<f64>>>;
 
 impl<'a> Run<'a> {
     fn new(state: &'a AppState, timeout: Duration) -> Self {
@@ -357,7 +394,12 @@ impl<'a> Run<'a> {
         }
     }
 
-    async fn table(&self, source: MapSource, query: TableQuery) -> Result<CostTable, ApiError> {
+    async fn table(
+        &self,
+        source: MapSource,
+        query: TableQuery,
+        timing: Option<Arc<Timing>>,
+    ) -> Result<(CostTable, Durations), ApiError> {
         let pool = &self.state.pool;
         let query = Arc::new(query);
         // First job: the method (and the variant, if it must be built). The deadline starts
@@ -379,13 +421,14 @@ impl<'a> Run<'a> {
         let mut jobs = tokio::task::JoinSet::new();
         for _ in 0..pool.workers().min(rows) {
             let (pool, map, query, next) = (pool.clone(), map.clone(), query.clone(), next.clone());
+            let timing = timing.clone();
             let stop = Stop::new(deadline, Some(self.cancel.clone()));
             let budget = deadline.map_or(self.timeout, |d| {
                 d.saturating_duration_since(Instant::now())
             });
             let work = move |map: &crate::search::PreparedMap, scratch: &mut _, _: &Stop| -> Rows {
                 let job = TableJob::new(map, &query, method)?;
-                job.run_rows(&next, scratch, &stop)
+                fill_rows(&job, &next, scratch, &stop, timing.as_deref())
                     .map_err(TableError::Stopped)
             };
             let job = async move {
@@ -414,8 +457,53 @@ impl<'a> Run<'a> {
                 false => ApiError::Internal("a table row was not filled".into()),
             });
         }
-        Ok(CostTable::from_rows(&query, method, filled, expanded))
+        let mut durations = Vec::with_capacity(timing.as_ref().map_or(0, |_| rows));
+        let mut entries = Vec::with_capacity(rows);
+        for row in filled {
+            entries.push((row.row, row.entries));
+            if timing.is_some() {
+                durations.push((row.row, row.durations));
+            }
+        }
+        let durations = match timing {
+            None => None,
+            Some(_) => Some(
+                table_row_major(&query, method, durations)
+                    .into_iter()
+                    .map(Option::transpose)
+                    .collect::<Result<_, _>>()?,
+            ),
+        };
+        let table = CostTable::from_rows(&query, method, entries, expanded);
+        Ok((table, durations))
     }
+}
+
+/// A job's rows, and with `timing` each entry's duration, read from its path while the row's
+/// search is in the scratch; without it, no path is walked.
+fn fill_rows(
+    job: &TableJob<'_>,
+    next: &AtomicUsize,
+    scratch: &mut crate::search::Scratch,
+    stop: &Stop,
+    timing: Option<&Timing>,
+) -> Result<(Vec<FilledRow>, u64), StopReason> {
+    let filled = |(row, entries)| FilledRow {
+        row,
+        entries,
+        durations: Vec::new(),
+    };
+    let Some(timing) = timing else {
+        let (rows, expanded) = job.run_rows(next, scratch, stop)?;
+        return Ok((rows.into_iter().map(filled).collect(), expanded));
+    };
+    let (rows, expanded) = job.run_rows_measured(next, scratch, stop, &|p| timing.duration(p))?;
+    let rows = rows.into_iter().map(|(row, entries, durations)| FilledRow {
+        row,
+        entries,
+        durations,
+    });
+    Ok((rows.collect(), expanded))
 }
 
 /// A core table error on the wire.
@@ -439,7 +527,12 @@ fn table_error(e: TableError) -> ApiError {
 }
 
 /// The answer; `resolution` converts lengths to metres in the world frame.
-fn response(table: &CostTable, resolution: Option<f64>, received: Instant) -> TableResponse {
+fn response(
+    table: &CostTable,
+    durations: Durations,
+    resolution: Option<f64>,
+    received: Instant,
+) -> TableResponse {
     let rows = |value: &dyn Fn(usize, usize) -> Option<f64>| {
         (0..table.sources)
             .map(|i| (0..table.destinations).map(|j| value(i, j)).collect())
@@ -451,6 +544,11 @@ fn response(table: &CostTable, resolution: Option<f64>, received: Instant) -> Ta
             table
                 .get(i, j)
                 .map(|e| e.length * resolution.unwrap_or(1.0))
+        }),
+        durations: durations.map(|d| {
+            d.chunks(table.destinations.max(1))
+                .map(<[_]>::to_vec)
+                .collect()
         }),
         method: table.method.name(),
         stats: TableStats {

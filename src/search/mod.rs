@@ -57,8 +57,8 @@ pub use reached::Reached;
 pub use scratch::{Scratch, BYTES_PER_CELL, COSTED_BYTES_PER_CELL};
 pub use stop::{Stop, StopReason};
 pub use table::{
-    choose as choose_table_method, table, with_reachable, CostTable, MethodChoice, Row, TableEntry,
-    TableError, TableJob, TableMethod, TableQuery, PROBE_PAIRS,
+    choose as choose_table_method, row_major as table_row_major, table, with_reachable, CostTable,
+    MethodChoice, Row, TableEntry, TableError, TableJob, TableMethod, TableQuery, PROBE_PAIRS,
 };
 pub use theta_star::ThetaParams;
 

@@ -46,6 +46,7 @@ fn main() {
         neighborhood: Neighborhood::Eight,
         cost_travel_multiplier: 0.0,
         method: MethodChoice::Auto,
+        forward_only: false,
     };
     verify(&map, &query, &picked);
     let mut runs: Vec<[Duration; 5]> = Vec::new();

@@ -27,9 +27,16 @@
 //! timed itineraries: right after a Dijkstra row, [`TableJob::row_path`] walks the tree's parent
 //! directions from any target back to the root (O(path length)), in the forward direction for
 //! either orientation; a JPS row's plans carry their paths. That is how a per-pair duration can
-//! be computed: call the path hook per entry while the row's tree is still in the scratch.
+//! be computed: [`TableJob::run_rows_measured`] hands each entry's path to a caller's function
+//! while the row's search is still in the scratch, so no path is stored and none is planned
+//! twice. [`TableQuery::forward_only`] keeps Dijkstra on the sources' side, where a tree's path
+//! is the one a single `dijkstra` plan from that source finds (same heap, same ties); a JPS row's
+//! paths are `jps` plans'.
 
+mod choose;
 mod tree;
+
+pub use self::choose::{choose, PROBE_PAIRS};
 
 use self::tree::{Orientation, Trees};
 use super::cost::Cost;
@@ -40,7 +47,6 @@ use super::{
 };
 use crate::grid::{Cell, CostLayer, Grid};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
 
 /// How a table was (or is to be) filled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,7 +76,8 @@ pub enum MethodChoice {
     /// Measure and take the cheaper ([`choose`]).
     #[default]
     Auto,
-    /// Dijkstra, from whichever side has fewer points (sources on a tie).
+    /// Dijkstra, from whichever side has fewer points (sources on a tie, and always with
+    /// [`TableQuery::forward_only`]).
     Dijkstra,
     /// Per-pair JPS; only on uniform 8-neighbour grids.
     Jps,
@@ -89,6 +96,10 @@ pub struct TableQuery {
     pub cost_travel_multiplier: f64,
     /// How to fill it.
     pub method: MethodChoice,
+    /// Dijkstra only from the sources, never into the destinations: for callers that read the
+    /// entries' paths ([`TableJob::run_rows_measured`]), so that each is the path a single
+    /// `dijkstra` plan from its source finds rather than another optimal path of the same cost.
+    pub forward_only: bool,
 }
 
 /// One entry: the objective and the geometric length of an optimal path, in cells.
@@ -161,6 +172,9 @@ pub struct TableJob<'a> {
 /// One row's entries, in its own order: destinations for a source row, sources for a
 /// destination row.
 pub type Row = Vec<Option<TableEntry>>;
+
+/// What a row hands each entry's path to: `(k, path)`, `k` the entry's place in the row.
+type PathHook<'h> = &'h mut dyn FnMut(usize, &[Cell]);
 
 impl<'a> TableJob<'a> {
     /// The job for `query` on `map` by `method` (checked: points on the map, JPS where it
@@ -235,6 +249,20 @@ impl<'a> TableJob<'a> {
         stop: &Stop,
         out: &mut Row,
     ) -> Result<u64, StopReason> {
+        self.run_row_with(row, scratch, stop, out, None)
+    }
+
+    /// [`run_row`](Self::run_row), and with `each`, `each(k, path)` for every entry `k` of the
+    /// row that has a path (source first), while the row's search is in the scratch. Without
+    /// it, no path is walked on a uniform grid.
+    fn run_row_with(
+        &self,
+        row: usize,
+        scratch: &mut Scratch,
+        stop: &Stop,
+        out: &mut Row,
+        mut each: Option<PathHook<'_>>,
+    ) -> Result<u64, StopReason> {
         out.clear();
         let root = self.roots()[row];
         let grid = self.map.grid();
@@ -243,11 +271,11 @@ impl<'a> TableJob<'a> {
             return Ok(0);
         }
         let Some(trees) = &self.trees else {
-            return self.jps_row(root, scratch, stop, out);
+            return self.jps_row(root, scratch, stop, out, each);
         };
         let expanded = trees.grow(root, scratch, stop)?;
         let mut path = Vec::new();
-        for &target in self.targets() {
+        for (k, &target) in self.targets().iter().enumerate() {
             let entry = match self.map.costs() {
                 None => trees.cost(scratch, target).map(|cost| TableEntry {
                     cost: cost.value(),
@@ -257,6 +285,12 @@ impl<'a> TableJob<'a> {
                     .path(scratch, root, target, &mut path)
                     .then(|| weighted_entry(&path, layer, self.query.cost_travel_multiplier)),
             };
+            if let (Some(each), Some(_)) = (each.as_mut(), entry) {
+                // A cost layer's entry has just walked its path.
+                if self.map.costs().is_some() || trees.path(scratch, root, target, &mut path) {
+                    each(k, &path);
+                }
+            }
             out.push(entry);
         }
         Ok(expanded)
@@ -285,17 +319,21 @@ impl<'a> TableJob<'a> {
         scratch: &mut Scratch,
         stop: &Stop,
         out: &mut Row,
+        mut each: Option<PathHook<'_>>,
     ) -> Result<u64, StopReason> {
         let grid = self.map.grid();
         let mut plan = Plan::default();
         let mut expanded = 0;
-        for &goal in &self.query.destinations {
+        for (k, &goal) in self.query.destinations.iter().enumerate() {
             if !grid.is_free(goal) {
                 out.push(None);
                 continue;
             }
             let (entry, work) = self.jps_pair(source, goal, scratch, stop, &mut plan)?;
             expanded += work;
+            if let (Some(each), Some(_)) = (each.as_mut(), entry) {
+                each(k, &plan.path);
+            }
             out.push(entry);
         }
         Ok(expanded)
@@ -350,6 +388,33 @@ impl<'a> TableJob<'a> {
         }
     }
 
+    /// [`run_rows`](Self::run_rows), with `measure` of every entry's path (source first) beside
+    /// each row, in the row's order (`None` where the entry is empty): e.g. the duration of a
+    /// timed itinerary along it. [`row_major`] puts them in the table's order.
+    #[allow(clippy::type_complexity)]
+    pub fn run_rows_measured<T>(
+        &self,
+        next: &AtomicUsize,
+        scratch: &mut Scratch,
+        stop: &Stop,
+        measure: &dyn Fn(&[Cell]) -> T,
+    ) -> Result<(Vec<(usize, Row, Vec<Option<T>>)>, u64), StopReason> {
+        let mut rows = Vec::new();
+        let mut expanded = 0;
+        loop {
+            let row = next.fetch_add(1, Ordering::Relaxed);
+            if row >= self.rows() {
+                return Ok((rows, expanded));
+            }
+            let mut out = Row::with_capacity(self.targets().len());
+            let mut measured: Vec<Option<T>> = Vec::with_capacity(self.targets().len());
+            measured.resize_with(self.targets().len(), || None);
+            let mut each = |k: usize, path: &[Cell]| measured[k] = Some(measure(path));
+            expanded += self.run_row_with(row, scratch, stop, &mut out, Some(&mut each))?;
+            rows.push((row, out, measured));
+        }
+    }
+
     /// The table from all its rows (each exactly once, in any order).
     pub fn assemble(
         &self,
@@ -369,25 +434,36 @@ impl CostTable {
         rows: impl IntoIterator<Item = (usize, Row)>,
         expanded: u64,
     ) -> CostTable {
-        let (s, d) = (query.sources.len(), query.destinations.len());
-        let mut entries = vec![None; s * d];
-        for (row, values) in rows {
-            for (k, value) in values.into_iter().enumerate() {
-                let at = match method {
-                    TableMethod::DijkstraPerDestination => k * d + row,
-                    _ => row * d + k,
-                };
-                entries[at] = value;
-            }
-        }
         CostTable {
-            sources: s,
-            destinations: d,
-            entries,
+            sources: query.sources.len(),
+            destinations: query.destinations.len(),
+            entries: row_major(query, method, rows),
             method,
             expanded,
         }
     }
+}
+
+/// Rows of values (each row in its own order, as [`Row`]) filled by `method`, each exactly once
+/// in any order, as one row-major `sources × destinations` vector; rows not given stay `None`.
+pub fn row_major<T>(
+    query: &TableQuery,
+    method: TableMethod,
+    rows: impl IntoIterator<Item = (usize, Vec<Option<T>>)>,
+) -> Vec<Option<T>> {
+    let (s, d) = (query.sources.len(), query.destinations.len());
+    let mut entries = Vec::with_capacity(s * d);
+    entries.resize_with(s * d, || None);
+    for (row, values) in rows {
+        for (k, value) in values.into_iter().enumerate() {
+            let at = match method {
+                TableMethod::DijkstraPerDestination => k * d + row,
+                _ => row * d + k,
+            };
+            entries[at] = value;
+        }
+    }
+    entries
 }
 
 /// The exact cost of a path of unit moves: its straight and diagonal steps.
@@ -436,96 +512,6 @@ fn jps_applies(map: MapView<'_>, query: &TableQuery) -> bool {
     map.costs().is_none() && query.neighborhood == Neighborhood::Eight
 }
 
-/// Pairs timed by [`choose`]; a table of no more pairs runs per-pair JPS outright.
-pub const PROBE_PAIRS: usize = 16;
-
-/// The method for `query` on `map`, as [`MethodChoice`] asks.
-///
-/// `Auto` on a uniform 8-neighbour grid measures: up to [`PROBE_PAIRS`] JPS plans of pairs
-/// spread over the table, and one Dijkstra from the first free point of the smaller side
-/// (stopped at its targets, as the table's would be), each scaled to the whole table (pairs ×
-/// the mean JPS time against rows × the Dijkstra's time); the cheaper wins. The Dijkstra is
-/// stopped as soon as it has run longer than a row may for JPS to stay cheaper, so the probe
-/// costs at most about one row of the cheaper method, a percent of a 100 × 100 table. The choice can vary between runs where the two are
-/// close; the table cannot (see the module doc).
-pub fn choose<'a>(
-    map: impl Into<MapView<'a>>,
-    query: &TableQuery,
-    scratch: &mut Scratch,
-    stop: &Stop,
-) -> Result<TableMethod, TableError> {
-    let map = map.into();
-    check_bounds(map.grid(), query)?;
-    let dijkstra = if query.destinations.len() < query.sources.len() {
-        TableMethod::DijkstraPerDestination
-    } else {
-        TableMethod::DijkstraPerSource
-    };
-    let jps = jps_applies(map, query);
-    match query.method {
-        MethodChoice::Dijkstra => return Ok(dijkstra),
-        MethodChoice::Jps if jps => return Ok(TableMethod::JpsPerPair),
-        MethodChoice::Jps => return Err(TableError::JpsUnavailable),
-        MethodChoice::Auto if !jps => return Ok(dijkstra),
-        MethodChoice::Auto => {}
-    }
-    let pairs = query.sources.len() * query.destinations.len();
-    if pairs <= PROBE_PAIRS {
-        return Ok(TableMethod::JpsPerPair);
-    }
-    let grid = map.grid();
-    let first_free = |points: &[Cell]| points.iter().position(|&c| grid.is_free(c));
-    let job = TableJob::new(map, query, dijkstra)?;
-    let Some(root) = first_free(job.roots()) else {
-        return Ok(dijkstra); // every row is empty: nothing to search either way
-    };
-    // JPS first, on pairs spread over the table, not one source's: path lengths vary across it.
-    let (s, d) = (query.sources.len(), query.destinations.len());
-    let sample = (0..PROBE_PAIRS)
-        .map(|k| {
-            let j = (k * d / PROBE_PAIRS + d / 2) % d;
-            (query.sources[k * s / PROBE_PAIRS], query.destinations[j])
-        })
-        .filter(|&(a, b)| grid.is_free(a) && grid.is_free(b))
-        .collect::<Vec<_>>();
-    let Some(&first) = sample.first() else {
-        return Ok(dijkstra);
-    };
-    let mut plan = Plan::default();
-    // Untimed: the first search on a fresh scratch grows its arrays, which is no search's cost.
-    job.jps_pair(first.0, first.1, scratch, stop, &mut plan)
-        .map_err(TableError::Stopped)?;
-    let timed = if sample.len() > 1 {
-        &sample[1..]
-    } else {
-        &sample[..]
-    };
-    let started = Instant::now();
-    for &(a, b) in timed {
-        job.jps_pair(a, b, scratch, stop, &mut plan)
-            .map_err(TableError::Stopped)?;
-    }
-    let per_pair = started.elapsed().as_secs_f64() / timed.len() as f64;
-    let jps_total = per_pair * pairs as f64;
-    // Then one Dijkstra row, given only the time at which the rows would cost more than JPS:
-    // when JPS is far cheaper, as on open maps, the probe costs a hundredth of the table, not
-    // a whole row.
-    let budget = Duration::from_secs_f64(jps_total / job.rows() as f64);
-    let started = Instant::now();
-    let trial = stop.no_later_than(started + budget);
-    match job.run_row(root, scratch, &trial, &mut Row::new()) {
-        Ok(_) => {}
-        Err(_) if stop.check().is_none() => return Ok(TableMethod::JpsPerPair),
-        Err(reason) => return Err(TableError::Stopped(reason)),
-    }
-    let dijkstra_total = started.elapsed().as_secs_f64() * job.rows() as f64;
-    Ok(if jps_total <= dijkstra_total {
-        TableMethod::JpsPerPair
-    } else {
-        dijkstra
-    })
-}
-
 /// Computes the whole table on this thread: [`choose`], then every row.
 ///
 /// # Example
@@ -540,6 +526,7 @@ pub fn choose<'a>(
 ///     neighborhood: Neighborhood::Eight,
 ///     cost_travel_multiplier: 0.0,
 ///     method: MethodChoice::Dijkstra,
+///     forward_only: false,
 /// };
 /// let t = table(&grid, &query, &mut Scratch::default(), &Stop::never()).unwrap();
 /// // Around the wall in five straight steps; (1, 1) is blocked, so its row is empty.
