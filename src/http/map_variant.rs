@@ -1,7 +1,8 @@
 //! The map variant a `/table` or `nearest_free` request plans on, resolved as `POST /plan`
 //! resolves it: the same settings (`allow_unknown`, `inflate`, `robot_radius`, the costmap
-//! fields) checked by the same functions ([`RouteRequest::inflation`], [`CostRequest`]), so a
-//! request with the same settings gets the very map — the same cache entry — `/plan` uses.
+//! fields) checked by the same functions ([`CostRequest`]) and turned into a variant by the
+//! same one, [`VariantRequest::variant`], which `/plan` itself calls, so a request with the same
+//! settings gets the very map — the same cache entry — `/plan` uses.
 //! The map's geometry, the keep-out lookup and the cache resolution are `/plan`'s own
 //! ([`Located`], [`keepout_mask`]).
 
@@ -9,13 +10,10 @@ use super::cost_request::CostRequest;
 use super::error::ApiError;
 use super::plan::MAX_INFLATE;
 use super::plan::{keepout_mask, Located};
-use super::plan_request::RouteRequest;
-use super::world::{Geometry, ParsedPoint, RequestFrame};
+use super::world::{Geometry, RequestFrame};
 use super::AppState;
 use crate::exec::MapSource;
-use crate::grid::Cell;
 use crate::maps::{StoredMap, Variant};
-use crate::route::OnUnreachable;
 use std::sync::Arc;
 
 /// The variant settings of a request, read and checked before the map is looked at.
@@ -64,35 +62,42 @@ impl VariantRequest {
         })
     }
 
-    /// The map `map` in this variant: ready, or to be built by the planning worker under the
-    /// request's deadline (a keep-out mask is looked up and checked first: 404, 422
-    /// `mask_mismatch`; a robot radius on a map without a frame is 422 `no_frame`).
-    pub async fn source(
+    /// The inflation radius in cells: `inflate`, or the robot radius in cells
+    /// (⌈radius / resolution⌉, less a hair so that 0.25 m at 0.05 m is 5 cells, not 6) if
+    /// that is larger; at most [`MAX_INFLATE`] (400 beyond; 422 `no_frame` for a radius on a
+    /// map without a frame).
+    fn inflation(&self, geometry: &Geometry) -> Result<u32, ApiError> {
+        let Some(radius) = self.robot_radius else {
+            return Ok(self.inflate);
+        };
+        let resolution = geometry.frame_for("robot_radius")?.resolution();
+        let cells = (radius / resolution - 1e-9).ceil().max(0.0);
+        if cells > f64::from(MAX_INFLATE) {
+            return Err(ApiError::InvalidRequest(format!(
+                "robot_radius {radius} m is {cells} cells at {resolution} m a cell; \
+                 at most {MAX_INFLATE} cells"
+            )));
+        }
+        Ok(self.inflate.max(cells as u32))
+    }
+
+    /// The variant these settings select on `located`: `/plan`'s rule, written only here (a
+    /// keep-out mask is looked up and checked first: 404, 422 `mask_mismatch`; a robot radius
+    /// on a map without a frame is 422 `no_frame`, on a cost layer too, where it sets the
+    /// inscribed radius instead of growing the obstacles).
+    pub(super) async fn variant(
         &self,
         state: &AppState,
-        map: &Arc<StoredMap>,
-    ) -> Result<MapSource, ApiError> {
-        let located = Located::Stored(map.clone());
+        located: &Located,
+    ) -> Result<Variant, ApiError> {
         let geometry = located.geometry();
         let mask = match self.costs.keepout_mask() {
-            Some(id) => Some(keepout_mask(state, id, &located).await?),
+            Some(id) => Some(keepout_mask(state, id, located).await?),
             None => None,
         };
-        // `/plan`'s own rule for the radius in cells, read from a route request that carries
-        // only what it needs.
-        let points = RouteRequest {
-            frame: self.frame,
-            start: ParsedPoint::Cell(Cell::new(0, 0)),
-            via: Vec::new(),
-            goal: ParsedPoint::Cell(Cell::new(0, 0)),
-            start_tolerance: 0.0,
-            goal_tolerance: 0.0,
-            on_unreachable: OnUnreachable::Fail,
-            robot_radius: self.robot_radius,
-            allow_unknown: self.allow_unknown,
-        };
-        let grown = points.inflation(self.inflate, &geometry, MAX_INFLATE)?;
-        let variant = Variant {
+        // Checked either way, so that a robot radius on a map without a frame is always 422.
+        let grown = self.inflation(&geometry)?;
+        Ok(Variant {
             inflate: if self.costs.takes_robot_radius() {
                 self.inflate
             } else {
@@ -100,7 +105,18 @@ impl VariantRequest {
             },
             allow_unknown: self.allow_unknown,
             costs: self.costs.variant(&geometry, self.robot_radius, mask)?,
-        };
+        })
+    }
+
+    /// The map `map` in this variant ([`variant`](Self::variant)): ready, or to be built by the
+    /// planning worker under the request's deadline.
+    pub async fn source(
+        &self,
+        state: &AppState,
+        map: &Arc<StoredMap>,
+    ) -> Result<MapSource, ApiError> {
+        let located = Located::Stored(map.clone());
+        let variant = self.variant(state, &located).await?;
         located.source(state, variant)
     }
 }

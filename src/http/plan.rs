@@ -4,6 +4,7 @@ use super::body::{parse_json, read_body};
 use super::cost_request::CostRequest;
 use super::error::{ApiError, ErrorBody};
 use super::lookup::stored_map;
+use super::map_variant::VariantRequest;
 use super::motion_request::{Itinerary, MotionRequest, Timing};
 pub use super::plan_request::CreatePlanRequest;
 use super::plan_request::{query_settings, RouteRequest};
@@ -111,23 +112,16 @@ pub(super) async fn plan_request(
         None => locate_map(state, &mut request).await?,
     };
     let geometry = located.geometry();
-    let mask = match costs.keepout_mask() {
-        Some(id) => Some(keepout_mask(state, id, &located).await?),
-        None => None,
+    let settings = VariantRequest {
+        frame: points.frame,
+        allow_unknown: points.allow_unknown,
+        robot_radius: points.robot_radius,
+        inflate,
+        costs,
     };
+    let variant = settings.variant(state, &located).await?;
     let parts = located.prepared().parts();
     let motion = MotionRequest::on_map(motion, state, parts, &geometry, points.frame).await?;
-    // Checked either way, so that a robot radius on a map without a frame is always 422.
-    let grown = points.inflation(inflate, &geometry, MAX_INFLATE)?;
-    let variant = Variant {
-        inflate: if costs.takes_robot_radius() {
-            inflate
-        } else {
-            grown
-        },
-        allow_unknown: points.allow_unknown,
-        costs: costs.variant(&geometry, points.robot_radius, mask)?,
-    };
     let route = points.route(query, &geometry)?;
     let source = located.source(state, variant)?;
     let answer = Answer {

@@ -340,24 +340,6 @@ impl RouteRequest {
             && self.on_unreachable == OnUnreachable::Fail
     }
 
-    /// The inflation radius in cells: `inflate`, or the robot radius in cells
-    /// (⌈radius / resolution⌉, less a hair so that 0.25 m at 0.05 m is 5 cells, not 6) if
-    /// that is larger; at most `max` (400 beyond).
-    pub fn inflation(&self, inflate: u32, geometry: &Geometry, max: u32) -> Result<u32, ApiError> {
-        let Some(radius) = self.robot_radius else {
-            return Ok(inflate);
-        };
-        let resolution = geometry.frame_for("robot_radius")?.resolution();
-        let cells = (radius / resolution - 1e-9).ceil().max(0.0);
-        if cells > f64::from(max) {
-            return Err(ApiError::InvalidRequest(format!(
-                "robot_radius {radius} m is {cells} cells at {resolution} m a cell; \
-                 at most {max} cells"
-            )));
-        }
-        Ok(inflate.max(cells as u32))
-    }
-
     /// The route on the map of `geometry`, with `query`'s settings: points and tolerances in
     /// cells.
     pub fn route(&self, query: Query, geometry: &Geometry) -> Result<Route, ApiError> {
