@@ -343,6 +343,9 @@ fn run(examples: &[Example], dir: &Path, addr: SocketAddr, repo: &Path) -> Vec<R
 
 /// Whether the command's run matches what the README shows; `Err` says what differs.
 fn check(example: &Example, ran: &Ran) -> Result<(), String> {
+    if ran.exit == Some(127) {
+        return Err("a command was not found (the examples need bash, curl and jq)".into());
+    }
     if ran.exit != Some(0) {
         return Err(format!("exited with {:?}: {}", ran.exit, ran.stdout));
     }
