@@ -17,6 +17,7 @@ use common::costmap::Costmap;
 use common::movingai;
 use gridplan::grid::{Cell, Grid};
 use gridplan::scen::matches_optimal;
+use gridplan::search::table_row_major;
 use gridplan::search::{
     plan, table, Algorithm, CostTable, MapView, MethodChoice, Neighborhood, PlanError, PreparedMap,
     Query, Scratch, Stop, StopReason, TableError, TableJob, TableMethod, TableQuery,
@@ -153,6 +154,55 @@ fn every_method_gives_astars_exact_costs_on_random_maps() {
         entries > 1000 && empty > 300,
         "{entries} entries, {empty} empty"
     );
+}
+
+/// What `/table` with `motion` times: each entry's path, handed over while its row's search is
+/// in the scratch — an optimal path from the source to the destination, for every method.
+#[test]
+fn measured_rows_hand_over_each_entrys_optimal_path_source_first() {
+    let mut rng = Rng(0x7061_7468_7321_2121);
+    let mut paths = 0;
+    for case in 0..100 {
+        let grid = random_grid(&mut rng, [0, 20, 40][case % 3]);
+        let map = PreparedMap::new(grid.clone());
+        let query = random_query(&mut rng, &grid, Neighborhood::Eight);
+        for method in METHODS {
+            let job = TableJob::new(&map, &query, method).expect("a valid table");
+            let copy = |path: &[Cell]| path.to_vec();
+            let (rows, expanded) = job
+                .run_rows_measured(
+                    &AtomicUsize::new(0),
+                    &mut Scratch::default(),
+                    &Stop::never(),
+                    &copy,
+                )
+                .expect("never stopped");
+            let (entries, measured): (Vec<_>, Vec<_>) =
+                rows.into_iter().map(|(r, e, m)| ((r, e), (r, m))).unzip();
+            let table = job.assemble(entries, expanded);
+            assert_eq!(table, run(&map, &query, method), "case {case} {method:?}");
+            let measured = table_row_major(&query, method, measured);
+            for (i, &s) in query.sources.iter().enumerate() {
+                for (j, &d) in query.destinations.iter().enumerate() {
+                    match (table.get(i, j), &measured[i * query.destinations.len() + j]) {
+                        (None, None) => {}
+                        (Some(entry), Some(path)) => {
+                            assert_eq!((path[0], path[path.len() - 1]), (s, d), "case {case}");
+                            for w in path.windows(2) {
+                                let (dx, dy) = (w[0].x.abs_diff(w[1].x), w[0].y.abs_diff(w[1].y));
+                                assert!(dx <= 1 && dy <= 1 && dx + dy > 0, "case {case}: {w:?}");
+                                assert!(grid.is_free(w[1]), "case {case}: {w:?}");
+                            }
+                            assert_eq!(exact(path).to_bits(), entry.cost.to_bits(), "case {case}");
+                            paths += 1;
+                        }
+                        other => panic!("case {case} {method:?} ({i}, {j}): {other:?}"),
+                    }
+                }
+            }
+        }
+    }
+    assert!(paths > 1000, "{paths} paths");
 }
 
 #[test]
