@@ -10,8 +10,8 @@ mod paper;
 mod plan;
 mod scen;
 
-pub use healthcheck::run_healthcheck;
 pub use deploy::{deploy_text, ComposeArgs, DeployArgs, DeployTarget, KubernetesArgs};
+pub use healthcheck::run_healthcheck;
 pub use loadtest::run_loadtest;
 pub use paper::run_paper;
 pub use plan::run_plan;

@@ -344,7 +344,12 @@ impl Collector for StoreCounters {
             // The encoder appends `_total` to a counter's name itself.
             let name = name.strip_suffix("_total").unwrap_or(name);
             let counter = ConstCounter::new(value);
-            counter.encode(encoder.encode_descriptor(name, help, None, counter.metric_type())?)?;
+            counter.encode(encoder.encode_descriptor(
+                name,
+                help,
+                None,
+                counter.metric_type(),
+            )?)?;
         }
         Ok(())
     }
