@@ -153,76 +153,26 @@ impl Redis {
     }
 }
 
-/// A `gridplan serve` child against the store.
-struct Replica {
-    child: Killed,
-    socket: Socket,
-    log: PathBuf,
-}
+/// A `gridplan serve` child against the store, with one planning worker.
+type Replica = ChildServer;
 
-impl Replica {
-    async fn start(ws: &Workspace, store: &str, n: usize) -> Self {
-        Self::start_with(ws, store, n, None).await
-    }
-
-    /// [`start`](Self::start) with `GRIDPLAN_STORE_PASSWORD` set to `password`.
-    async fn start_with(ws: &Workspace, store: &str, n: usize, password: Option<&str>) -> Self {
-        let addr: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
-        let log = ws.0.join(format!("replica{n}.log"));
-        let file = std::fs::File::create(&log).unwrap();
-        let child = Command::new(gridplan_bin())
-            .arg("serve")
-            .args(["--addr", &addr.to_string(), "--store", store])
-            .arg("--maps-dir")
-            .arg(ws.0.join("maps"))
-            .args(["--max-concurrent-plans", "1"])
-            .env_remove("GRIDPLAN_DATA_DIR")
-            .env_remove("GRIDPLAN_STORE_PASSWORD")
-            .envs(password.map(|p| ("GRIDPLAN_STORE_PASSWORD", p)))
-            .env("RUST_LOG", "info")
-            .stdin(Stdio::null())
-            .stdout(file.try_clone().unwrap())
-            .stderr(file)
-            .spawn()
-            .expect("start the server");
-        let mut replica = Self {
-            child: Killed(child),
-            socket: Socket(addr),
-            log,
-        };
-        replica.wait_ready().await;
-        replica
-    }
-
-    async fn wait_ready(&mut self) {
-        let began = Instant::now();
-        loop {
-            if let Ok(Some(status)) = self.child.0.try_wait() {
-                panic!("the server exited ({status}):\n{}", self.log_text());
-            }
-            if tokio::net::TcpStream::connect(self.socket.0).await.is_ok()
-                && self.socket.get("/readyz").await.status == 200
-            {
-                return;
-            }
-            assert!(
-                began.elapsed() < START_PATIENCE,
-                "not ready:\n{}",
-                self.log_text()
-            );
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-    }
-
-    fn log_text(&self) -> String {
-        std::fs::read_to_string(&self.log).unwrap_or_default()
-    }
+/// Replica `n` of the workspace's test, with `GRIDPLAN_STORE_PASSWORD` set to `password`.
+async fn replica(ws: &Workspace, store: &str, n: usize, password: Option<&str>) -> Replica {
+    let name =
+        ws.0.file_name()
+            .map_or_else(Default::default, |n| n.to_string_lossy());
+    let env: Vec<(&str, &str)> = password
+        .map(|p| ("GRIDPLAN_STORE_PASSWORD", p))
+        .into_iter()
+        .collect();
+    let args = ["--store", store, "--max-concurrent-plans", "1"];
+    ChildServer::start_with_env(&format!("{name}-replica{n}"), &args, &env).await
 }
 
 async fn three_replicas(ws: &Workspace, redis: &Redis) -> Vec<Replica> {
     let mut replicas = Vec::new();
     for n in 1..=3 {
-        replicas.push(Replica::start(ws, &redis.url(), n).await);
+        replicas.push(replica(ws, &redis.url(), n, None).await);
     }
     replicas
 }
@@ -437,10 +387,10 @@ async fn the_store_password_comes_from_the_url_or_gridplan_store_password() {
     let mut redis = Redis::start(&ws);
     redis.restart_with(&["--requirepass", "s3cret"]);
     let port = redis.port;
-    let from_env = Replica::start_with(&ws, &redis.url(), 1, Some("s3cret")).await;
+    let from_env = replica(&ws, &redis.url(), 1, Some("s3cret")).await;
     let in_url = format!("redis://:s3cret@127.0.0.1:{port}/0");
-    let from_url = Replica::start(&ws, &in_url, 2).await;
-    let without = Replica::start(&ws, &redis.url(), 3).await;
+    let from_url = replica(&ws, &in_url, 2, None).await;
+    let without = replica(&ws, &redis.url(), 3, None).await;
     let rows = connected_map(7);
     let (status, info) = upload(&from_env.socket, &rows).await;
     assert_eq!(status, 201, "{info}");

@@ -21,6 +21,14 @@ impl ChildServer {
     /// Starts `gridplan serve` with `args` besides `--addr` and `--maps-dir`, and waits until
     /// `/readyz` answers 200.
     pub async fn start(tag: &str, args: &[&str]) -> Self {
+        Self::start_with_env(tag, args, &[]).await
+    }
+
+    /// As [`start`](Self::start), with `env` set for the child on top of a clean slate for
+    /// the variables a test must not inherit (`GRIDPLAN_DATA_DIR`, `GRIDPLAN_STORE_PASSWORD`).
+    /// The binary is this build's, or `GRIDPLAN_BIN` (a figures run may use a release binary
+    /// from a debug test build, which is quicker to build).
+    pub async fn start_with_env(tag: &str, args: &[&str], env: &[(&str, &str)]) -> Self {
         let dir = std::env::temp_dir().join(format!("gridplan-child-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("maps")).expect("the maps folder");
@@ -28,7 +36,9 @@ impl ChildServer {
             .and_then(|l| l.local_addr())
             .expect("a free loopback port");
         let log = std::fs::File::create(dir.join("server.log")).expect("the log file");
-        let child = Command::new(env!("CARGO_BIN_EXE_gridplan"))
+        let binary = std::env::var_os("GRIDPLAN_BIN")
+            .map_or_else(|| env!("CARGO_BIN_EXE_gridplan").into(), PathBuf::from);
+        let child = Command::new(binary)
             .arg("serve")
             .arg("--addr")
             .arg(addr.to_string())
@@ -36,6 +46,8 @@ impl ChildServer {
             .arg(dir.join("maps"))
             .args(args)
             .env_remove("GRIDPLAN_DATA_DIR")
+            .env_remove("GRIDPLAN_STORE_PASSWORD")
+            .envs(env.iter().copied())
             .env("RUST_LOG", "info")
             .stdin(Stdio::null())
             .stdout(log.try_clone().expect("the log file"))
