@@ -10,21 +10,6 @@ use common::*;
 use gridplan::config::ServeConfig;
 use serde_json::{json, Value};
 
-fn warehouse() -> Vec<String> {
-    rows(&[
-        "....................",
-        "....................",
-        "......@@@@@@@@......",
-        "......@......@......",
-        "......@......@......",
-        "..............@.....",
-        "@@@@@@@@@.....@.....",
-        "........@.....@.....",
-        "........@...........",
-        "..........@@@@@@@@@@",
-    ])
-}
-
 fn points(cells: &[(i64, i64)]) -> Value {
     Value::Array(cells.iter().map(|&c| point(c)).collect())
 }
@@ -61,7 +46,7 @@ fn close(a: f64, b: f64) -> bool {
 #[tokio::test]
 async fn the_table_is_what_plan_answers_pair_by_pair() {
     let api = Api::default_config();
-    let id = api.upload(&warehouse()).await;
+    let id = api.upload(&walled_warehouse_rows()).await;
     let cases = [
         json!({}),
         json!({"method": "dijkstra"}),
@@ -114,7 +99,7 @@ async fn the_table_is_what_plan_answers_pair_by_pair() {
 #[tokio::test]
 async fn destinations_default_to_the_sources_and_a_reverse_search_runs_for_few_destinations() {
     let api = Api::default_config();
-    let id = api.upload(&warehouse()).await;
+    let id = api.upload(&walled_warehouse_rows()).await;
     let body = json!({"map_id": id, "sources": points(&SOURCES[..3])});
     let table = api.post_json("/table", &body).await.ok(200);
     for i in 0..3 {
@@ -139,7 +124,8 @@ async fn destinations_default_to_the_sources_and_a_reverse_search_runs_for_few_d
 #[tokio::test]
 async fn in_the_world_frame_lengths_are_metres() {
     let api = Api::default_config();
-    let body = json!({"rows": warehouse(), "resolution": 0.05, "origin": [1.0, 2.0, 0.0]});
+    let body =
+        json!({"rows": walled_warehouse_rows(), "resolution": 0.05, "origin": [1.0, 2.0, 0.0]});
     let id = api.post_json("/maps", &body).await.ok(201)["id"]
         .as_str()
         .unwrap()
@@ -172,7 +158,7 @@ async fn every_error_has_its_code() {
         max_table_cells: 12,
         ..ServeConfig::default()
     });
-    let id = api.upload(&warehouse()).await;
+    let id = api.upload(&walled_warehouse_rows()).await;
     let table = |body: Value| {
         let api = api.clone();
         async move { api.post_json("/table", &body).await }

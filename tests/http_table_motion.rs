@@ -11,22 +11,6 @@ mod common;
 use common::*;
 use serde_json::{json, Value};
 
-/// 20 × 10, walls with gaps, so that paths turn; (6, 2) is a wall cell.
-fn warehouse() -> Vec<String> {
-    rows(&[
-        "....................",
-        "....................",
-        "......@@@@@@@@......",
-        "......@......@......",
-        "......@......@......",
-        "..............@.....",
-        "@@@@@@@@@.....@.....",
-        "........@.....@.....",
-        "........@...........",
-        "..........@@@@@@@@@@",
-    ])
-}
-
 const SOURCES: [(i64, i64); 4] = [(0, 0), (7, 3), (19, 8), (6, 2)];
 const DESTINATIONS: [(i64, i64); 5] = [(0, 9), (12, 4), (19, 0), (15, 9), (0, 0)];
 
@@ -54,7 +38,7 @@ async fn upload(api: &Api, body: &Value) -> String {
 
 /// The warehouse at 0.1 m a cell, and a speed mask of value 50 on its columns 3..12 (every row).
 async fn map_and_mask(api: &Api) -> (String, String) {
-    let map = json!({"rows": warehouse(), "resolution": RESOLUTION, "origin": [0.0, 0.0, 0.0]});
+    let map = json!({"rows": walled_warehouse_rows(), "resolution": RESOLUTION, "origin": [0.0, 0.0, 0.0]});
     let data: Vec<i64> = (0..200)
         .map(|i| if (3..12).contains(&(i % 20)) { 50 } else { 0 })
         .collect();
@@ -199,7 +183,7 @@ async fn without_motion_there_are_no_durations_and_with_it_dijkstra_runs_from_th
 async fn motion_errors_are_plans() {
     let api = Api::default_config();
     let (map, mask) = map_and_mask(&api).await;
-    let plain = api.upload(&warehouse()).await;
+    let plain = api.upload(&walled_warehouse_rows()).await;
     let table = |map: &str, frame: &str, options: Value| {
         json!({"map_id": map, "frame": frame, "sources": [located((0, 0), frame)],
             "options": options})

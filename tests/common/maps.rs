@@ -70,6 +70,22 @@ pub fn walled_3000_text() -> &'static str {
     TEXT.get_or_init(|| map_text(&walled_rows(3000), "\n"))
 }
 
+/// 20 × 10, walls with gaps, so that paths turn; (6, 2) is a wall cell.
+pub fn walled_warehouse_rows() -> Vec<String> {
+    rows(&[
+        "....................",
+        "....................",
+        "......@@@@@@@@......",
+        "......@......@......",
+        "......@......@......",
+        "..............@.....",
+        "@@@@@@@@@.....@.....",
+        "........@.....@.....",
+        "........@...........",
+        "..........@@@@@@@@@@",
+    ])
+}
+
 /// An open `n × n` map.
 pub fn open_rows(n: usize) -> Vec<String> {
     vec![".".repeat(n); n]
