@@ -60,7 +60,8 @@ fn main() -> ExitCode {
 }
 
 fn serve(config: gridplan::config::ServeConfig) -> ExitCode {
-    gridplan::server::init_tracing(config.log_format);
+    // Held to the end of `serve`: dropping it writes out the queued log lines.
+    let _log = gridplan::server::init_tracing(config.log_format);
     let runtime = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => return fail(&format!("cannot start the async runtime: {e}")),

@@ -106,6 +106,20 @@ impl Server {
         std::fs::read_to_string(&self.log).unwrap_or_default()
     }
 
+    /// The log once it holds every one of `needles`, or as it is after 5 s: the server writes
+    /// its log from a thread of its own, a moment after the line is made.
+    async fn log_with(&self, needles: &[&str]) -> String {
+        let began = Instant::now();
+        loop {
+            let log = self.log_text();
+            let all = needles.iter().all(|n| log.contains(n));
+            if all || began.elapsed() > Duration::from_secs(5) {
+                return log;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
     /// SIGKILL: no shutdown code runs.
     fn kill(mut self) {
         self.child.kill().expect("SIGKILL");
@@ -229,7 +243,8 @@ async fn a_durable_map_the_cache_evicted_is_read_back_on_request() {
     let info = server.socket.get(&format!("/maps/{first}")).await.ok(200);
     assert_eq!(info["name"], "first", "with its name");
     assert!(server
-        .log_text()
+        .log_with(&["read a durable map back into the cache"])
+        .await
         .contains("read a durable map back into the cache"));
 
     // A deleted map is gone from both, and an id never uploaded stays 404.
@@ -330,7 +345,14 @@ async fn bad_files_in_the_folder_are_skipped_and_logged() {
     let list = server.socket.get("/maps").await.ok(200);
     assert_eq!(list["maps"].as_array().unwrap().len(), 1, "{list}");
     assert!(!temp.exists(), "the leftover temp file is removed");
-    let log = server.log_text();
+    let log = server
+        .log_with(&[
+            "removed a leftover temporary file",
+            "00000000deadbeef.map",
+            "0123456789abcdef.map",
+            "README.txt",
+        ])
+        .await;
     for file in ["00000000deadbeef.map", "0123456789abcdef.map", "README.txt"] {
         assert!(
             log.lines()
@@ -358,7 +380,10 @@ async fn a_failed_write_answers_storage_failed_never_201() {
         list["maps"].as_array().unwrap().is_empty(),
         "nothing is served unsaved"
     );
-    assert!(server.log_text().contains("cannot save the map durably"));
+    assert!(server
+        .log_with(&["cannot save the map durably"])
+        .await
+        .contains("cannot save the map durably"));
 }
 
 fn file_names(dir: &Path) -> Vec<String> {

@@ -30,18 +30,30 @@ use std::time::Duration;
 use tokio::net::TcpListener;
 
 /// Installs the global tracing subscriber: human-readable lines or JSON, filtered by `RUST_LOG`
-/// (default `info`), on standard output.
+/// (default `info`), on standard output. Keep the guard it returns until the process ends: its
+/// drop writes out the lines still queued.
 ///
 /// Text lines are coloured only on a terminal: in a file or a log collector the escape codes
 /// are noise, and formatting them is a third of the cost of each request's span.
-pub fn init_tracing(format: LogFormat) {
+///
+/// The lines go to standard output from a writer thread of their own (`tracing-appender`),
+/// through a buffer that it flushes whenever its queue is empty: under load many lines share
+/// one `write`, and a request never waits on one (each request logs its access line). The
+/// queue is not lossy: when it is full (128 000 lines behind) a request waits rather than a
+/// line being dropped.
+pub fn init_tracing(format: LogFormat) -> tracing_appender::non_blocking::WorkerGuard {
     use std::io::IsTerminal;
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
     let ansi = std::io::stdout().is_terminal();
+    let (writer, guard) = tracing_appender::non_blocking::NonBlockingBuilder::default()
+        .lossy(false)
+        .thread_name("log-writer")
+        .finish(std::io::BufWriter::new(std::io::stdout()));
     // `try_init` also forwards the `log` crate's records, as `fmt().try_init()` did.
     use tracing_subscriber::util::SubscriberInitExt;
-    let _ = log_subscriber(format, filter, std::io::stdout, ansi).try_init();
+    let _ = log_subscriber(format, filter, writer, ansi).try_init();
+    guard
 }
 
 /// The subscriber [`init_tracing`] installs, writing to `writer`: tests read the very lines the

@@ -90,8 +90,14 @@ impl ChildServer {
 
     /// The number the server logged as `NAME=` in its start-up line, e.g. `max_connections`.
     pub fn logged_number(&self, name: &str) -> u64 {
-        let log = self.log_text();
         let key = format!("{name}=");
+        // The server writes its log from a thread of its own: give the line a moment.
+        let began = Instant::now();
+        let mut log = self.log_text();
+        while !log.contains(&key) && began.elapsed() < Duration::from_secs(5) {
+            std::thread::sleep(Duration::from_millis(20));
+            log = self.log_text();
+        }
         let at = log
             .find(&key)
             .unwrap_or_else(|| panic!("no {key} in the log:\n{log}"));
