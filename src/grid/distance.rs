@@ -43,7 +43,9 @@ const ROWS_PER_POLL: usize = 8;
 /// cores (a map this small takes a millisecond or two either way). The two halves only gain
 /// when the second core is idle: on the loaded 2-core machine the 2000 × 2000 benchmark layer
 /// took 54.2 and 44.6 ms against 54.4 and 41.7 ms on one thread (median of 10 each,
-/// `cargo test --release --test costmap -- --ignored --nocapture build_time`).
+/// `cargo test --release --test costmap -- --ignored --nocapture build_time`); on the idle
+/// machine the costmaps bench built it in 23.8 ms (median of 11), against 43–52 ms on one
+/// thread in quieter runs before.
 const PARALLEL_FROM_CELLS: usize = 1 << 20;
 
 /// Exact squared Euclidean distance (in cells, centre to centre) from every cell of a
