@@ -1,8 +1,8 @@
 //! Pictures as a careful user reads them (issue 13): the raw path stays distinct from the
 //! smoothed curve it is drawn over, the title and legend keep their share of a wide picture,
-//! and the start and goal discs stay inside the map's frame.
+//! and the start and goal discs stay inside the map's frame, in plan and comparison pictures.
 
-use gridplan::draw::{svg, Picture};
+use gridplan::draw::{compare_svg, svg, ComparedPath, Picture};
 use gridplan::grid::{Cell, Grid};
 
 /// The opening tag of the element with `id`.
@@ -115,6 +115,54 @@ fn start_and_goal_discs_stay_inside_the_frame() {
         let grid = Grid::from_fn(n, n, |_, _| true);
         let (start, goal) = (Cell::new(0, 0), Cell::new(n - 1, n - 1));
         let image = picture(&grid, start, goal, &[start, goal], None);
+        for id in ["start", "goal"] {
+            let disc = element(&image, id);
+            let (cx, cy, r) = (number(disc, "cx"), number(disc, "cy"), number(disc, "r"));
+            for c in [cx, cy] {
+                assert!(c - r >= -1e-9 && c + r <= n as f64 + 1e-9, "{n}²: {disc}");
+            }
+        }
+    }
+}
+
+/// The comparison picture of two variants' paths from corner to corner of an open `n × n` map.
+fn comparison(n: u32) -> String {
+    let grid = Grid::from_fn(n, n, |_, _| true);
+    let path = diagonal(n);
+    let paths = [
+        ComparedPath {
+            name: "astar",
+            path: &path,
+        },
+        ComparedPath {
+            name: "jps",
+            path: &path,
+        },
+    ];
+    compare_svg(&grid, Some((path[0], path[n as usize - 1])), &paths)
+}
+
+#[test]
+fn a_comparisons_title_and_legend_keep_their_share_of_a_wide_picture() {
+    let share = |n: u32| {
+        let image = comparison(n);
+        let font = number(element(&image, "caption"), "font-size");
+        let legend = number(element(&image, "legend"), "font-size");
+        (font / view_width(&image), legend / view_width(&image))
+    };
+    let (small, wide) = (share(20), share(400));
+    for (s, w) in [(small.0, wide.0), (small.1, wide.1)] {
+        assert!(
+            w / s > 0.8 && w / s < 1.25,
+            "{s:.4} of a small comparison's width, {w:.4} of a wide one's"
+        );
+    }
+}
+
+#[test]
+fn a_comparisons_start_and_goal_discs_stay_inside_the_frame() {
+    for n in [12, 200, 1000, 3000] {
+        let image = comparison(n);
         for id in ["start", "goal"] {
             let disc = element(&image, id);
             let (cx, cy, r) = (number(disc, "cx"), number(disc, "cy"), number(disc, "r"));

@@ -54,8 +54,12 @@ pub fn compare_svg(grid: &Grid, ends: Option<(Cell, Cell)>, paths: &[ComparedPat
     let (w, h) = (grid.width(), grid.height());
     let scale = Scale::new(w, h);
     let px = scale.px;
-    let (placed, rows) = legend_layout(paths, scale.width_px);
-    let band_px = MARGIN_PX + TITLE_ROW_PX + rows as f64 * LEGEND_ROW_PX + MARGIN_PX;
+    // The band is laid out in band pixels (`scale.band_scale` pixels each), as the plan
+    // picture's is, so that the title and legend keep their share of a wide picture.
+    let k = scale.band_scale;
+    let band_width = scale.width_px / k;
+    let (placed, rows) = legend_layout(paths, band_width);
+    let band_px = (MARGIN_PX + TITLE_ROW_PX + rows as f64 * LEGEND_ROW_PX + MARGIN_PX) * k;
     let (band, margin) = (band_px * px, MARGIN_PX * px);
     let origin = (-margin, -band);
     let (canvas_w, canvas_h) = (scale.width_px * px, h as f64 + band + margin);
@@ -95,25 +99,33 @@ pub fn compare_svg(grid: &Grid, ends: Option<(Cell, Cell)>, paths: &[ComparedPat
     }
     if let Some((start, goal)) = ends {
         let r = (12.0 * px).max(1.0) / 2.0;
+        // Centred on its cell, but moved inward where the disc would cross the frame.
+        let inside = |centre: f64, side: u32| {
+            if 2.0 * r >= side as f64 {
+                side as f64 / 2.0
+            } else {
+                centre.clamp(r, side as f64 - r)
+            }
+        };
         for (id, cell, colour) in [("start", start, START), ("goal", goal, GOAL)] {
             let _ = writeln!(
                 out,
                 r#"<circle id="{id}" cx="{}" cy="{}" r="{}" {}/>"#,
-                num(cell.x as f64 + 0.5),
-                num(cell.y as f64 + 0.5),
+                num(inside(cell.x as f64 + 0.5, w)),
+                num(inside(cell.y as f64 + 0.5, h)),
                 num(r),
                 endpoint_paint(colour, px),
             );
         }
     }
-    draw_title(&mut out, &title, scale.width_px, MARGIN_PX, origin, px);
+    draw_title(&mut out, &title, band_width, MARGIN_PX, origin, px * k);
     draw_legend(
         &mut out,
         paths,
         &placed,
         MARGIN_PX + TITLE_ROW_PX,
         origin,
-        px,
+        px * k,
     );
     out.push_str("</svg>\n");
     out
