@@ -12,7 +12,8 @@ use super::band::draw_title;
 use super::format::{escape, num};
 use super::layers::{draw_blocked, draw_grid_lines};
 use super::layout::{
-    text_px, Scale, LEGEND_FONT_PX, LEGEND_ROW_PX, MARGIN_PX, SWATCH_PX, TITLE_ROW_PX,
+    disc_centre_inside, text_px, Scale, LEGEND_FONT_PX, LEGEND_ROW_PX, MARGIN_PX, SWATCH_PX,
+    TITLE_ROW_PX,
 };
 use super::style::{endpoint_paint, FRAME, GOAL, PATH, START, TEXT};
 use crate::grid::{Cell, Grid};
@@ -99,14 +100,7 @@ pub fn compare_svg(grid: &Grid, ends: Option<(Cell, Cell)>, paths: &[ComparedPat
     }
     if let Some((start, goal)) = ends {
         let r = (12.0 * px).max(1.0) / 2.0;
-        // Centred on its cell, but moved inward where the disc would cross the frame.
-        let inside = |centre: f64, side: u32| {
-            if 2.0 * r >= side as f64 {
-                side as f64 / 2.0
-            } else {
-                centre.clamp(r, side as f64 - r)
-            }
-        };
+        let inside = |centre: f64, side: u32| disc_centre_inside(centre, r, side);
         for (id, cell, colour) in [("start", start, START), ("goal", goal, GOAL)] {
             let _ = writeln!(
                 out,

@@ -68,3 +68,14 @@ impl Scale {
 pub(super) fn text_px(text: &str, font: f64) -> f64 {
     text.chars().count() as f64 * font * GLYPH_EM
 }
+
+/// Where to centre a disc of radius `r` drawn on a cell whose centre is at `centre`, on an axis
+/// `side` cells long: on the centre, but moved inward where the disc would cross the frame (a
+/// corner cell of a big map), and in the middle when the disc is wider than the map.
+pub(super) fn disc_centre_inside(centre: f64, r: f64, side: u32) -> f64 {
+    if 2.0 * r >= side as f64 {
+        side as f64 / 2.0
+    } else {
+        centre.clamp(r, side as f64 - r)
+    }
+}

@@ -48,7 +48,7 @@ use format::{escape, num};
 use layers::{
     draw_blocked, draw_defs, draw_expanded_runs, draw_grid_lines, draw_lines, draw_markers,
 };
-use layout::{Scale, LEGEND_ROW_PX, MARGIN_PX, TITLE_ROW_PX};
+use layout::{disc_centre_inside, Scale, LEGEND_ROW_PX, MARGIN_PX, TITLE_ROW_PX};
 use simplify::{simplify, SIMPLIFY_TOLERANCE};
 use std::fmt::Write as _;
 use style::{endpoint_paint, Style, FRAME, GOAL, START};
@@ -250,16 +250,7 @@ pub fn svg(picture: &Picture) -> String {
         ("start", picture.start, START),
         ("goal", picture.goal, GOAL),
     ] {
-        // Centred on its cell, but moved inward where a disc wider than a cell would cross the
-        // frame (a corner cell of a big map).
-        let inside = |centre: f64, side: u32| {
-            let r = style.endpoint_r;
-            if 2.0 * r >= side as f64 {
-                side as f64 / 2.0
-            } else {
-                centre.clamp(r, side as f64 - r)
-            }
-        };
+        let inside = |centre: f64, side: u32| disc_centre_inside(centre, style.endpoint_r, side);
         let _ = writeln!(
             out,
             r#"<circle id="{id}" cx="{}" cy="{}" r="{}" {}/>"#,

@@ -7,8 +7,10 @@
 //! an anonymous mapping only when asked (`/sys/kernel/mm/transparent_hugepage/enabled` is
 //! `madvise` on common distributions, and on our benchmark machine), so arrays of at least
 //! [`MAPPED_FROM_BYTES`] are their own anonymous mapping advised `MADV_HUGEPAGE`
-//! ([`memmap2`]; the crate forbids `unsafe`). Measured on the 6000 × 4000 corner plan (CPU
-//! time, median of 5, the machine loaded): 1506 ms on 4 KiB pages, 1187 ms with huge pages.
+//! ([`memmap2`]; the crate forbids `unsafe`). Measured on the 6000 × 4000 corner plan
+//! (`tests/costed_timing.rs`, CPU time, median of 5): with the machine loaded, 1824 → 1408 ms
+//! and 1766 → 1282 ms before and after this buffer; idle, about 1450 → 1190 ms (README,
+//! "Costmaps on Nav2's planner benchmark map").
 //!
 //! Smaller arrays, systems without the advice, and a mapping that fails fall back to an
 //! ordinary zeroed `Vec`: the contents are the same, only the speed differs. Either way the
