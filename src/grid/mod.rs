@@ -234,7 +234,7 @@ impl Grid {
     }
 
     /// Three consecutive cells starting at `padded` as the low bits of the result.
-    #[inline]
+    #[inline(always)]
     fn three_bits(&self, padded: usize) -> u32 {
         let (word, shift) = (padded / 64, padded % 64);
         // The second word contributes only when the triple straddles a word boundary; the
@@ -296,7 +296,7 @@ impl Grid {
     ///
     /// Reading the 3 × 3 block as three bit triples is what makes expansion cheap: one call gives
     /// everything the move rules need.
-    #[inline]
+    #[inline(always)]
     pub fn neighbour_mask(&self, padded: usize) -> u8 {
         let top = self.three_bits(padded - self.stride - 1);
         let mid = self.three_bits(padded - 1);

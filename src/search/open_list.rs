@@ -2,17 +2,32 @@
 //!
 //! A* with a consistent heuristic pops `f` values in non-decreasing order, and a non-negative
 //! `f64` orders exactly like its bit pattern read as a `u64`. That is all a radix heap (Ahuja,
-//! Mehlhorn, Orlin & Tarjan 1990) needs: bucket `i` holds the keys that first differ from the
-//! last popped key at bit `i − 1`, so a push is an append to a vector and a pop scans 65 bucket
-//! lengths, redistributing one bucket into lower ones now and then. Each entry moves down at
-//! most 64 times, and on grids — where `f` values cluster tightly — only a few. Pushes append to
-//! short vectors instead of sifting through a large binary heap, so the open list stops being
-//! the cache-miss hot spot that it is in a heap-based A*.
+//! Mehlhorn, Orlin & Tarjan 1990) needs. This one reads keys in hexadecimal digits: a key that
+//! first differs from the last popped key in digit `d` (from the bottom) goes to the bucket of
+//! that digit position and of its own value there, so a push is an append to a vector and a pop
+//! takes the lowest non-empty bucket of 257, redistributing it into lower ones now and then.
+//! Buckets in index order hold ever larger keys, and redistributing one moves each of its
+//! entries to a lower digit position, so an entry moves at most 16 times, and on grids — where
+//! `f` values cluster tightly — once or twice. Pushes append to short vectors instead of
+//! sifting through a large binary heap, so the open list stops being the cache-miss hot spot
+//! that it is in a heap-based A*.
+//!
+//! Why digits rather than bits (the textbook radix heap has one bucket per bit): an entry moves
+//! once per bucket it passes through, and with one bucket per bit it passes through up to one
+//! per bit of its distance from the last popped key. The cost-aware search counts `f` in
+//! quanta of 2⁻²⁶ on a 24 M cell map, so those distances span some thirty bits: on the
+//! 6000 × 4000 warehouse, corner to corner, the bit buckets moved each entry 4.7 times, and
+//! moving them was two fifths of the search (`tests/costed_timing.rs`, perf). Digit buckets
+//! move each entry 2.0 times there, and the plan went from 1.35–1.43 s to 1.10–1.11 s (same
+//! expansions and objective, idle machine).
 //!
 //! Bucket 0 holds keys equal to the last popped one and is used as a stack, so among equal `f`
 //! the newest node — the one that went furthest — is expanded first: the usual "prefer larger g"
 //! tie-break, for free. Under the octile heuristic every move inside the cone toward the goal keeps
-//! `f` unchanged, and costs are exact (see [`Cost`](super::Cost)), so those ties are real.
+//! `f` unchanged, and costs are exact (see [`Cost`](super::Cost)), so those ties are real. The
+//! pop order is the same as a bit-bucket radix heap's, ties included: at any moment a key's
+//! bucket is a function of the key and the last popped key alone, so entries of equal keys
+//! always share a bucket, in the order they were pushed.
 //!
 //! A cell whose cost improves is pushed again rather than updated in place; the stale entry is
 //! skipped when it surfaces because its cell is already closed.
@@ -41,8 +56,15 @@ pub(crate) struct Entry {
 /// Entries per chunk: small, so that the one partly filled chunk each bucket may hold costs
 /// little on small maps, and large enough that taking a new chunk is rare.
 const CHUNK: usize = 64;
-/// Buckets: one for keys equal to the last popped key, one per bit position of a `u64`.
-const BUCKETS: usize = 65;
+/// Bits per digit of a key.
+const DIGIT_BITS: u32 = 4;
+/// Values a digit takes.
+const DIGIT_VALUES: usize = 1 << DIGIT_BITS;
+/// Buckets: one for keys equal to the last popped key, then one per digit position of a `u64`
+/// and value of that digit, in the order of the keys they hold.
+const BUCKETS: usize = 1 + (u64::BITS / DIGIT_BITS) as usize * DIGIT_VALUES;
+/// Words of the occupancy bitmap.
+const WORDS: usize = BUCKETS.div_ceil(64);
 /// No chunk.
 const NONE: u32 = u32::MAX;
 
@@ -70,8 +92,8 @@ impl Top {
 #[derive(Debug)]
 pub(crate) struct OpenList {
     last: u64,
-    /// Bit `b` set when bucket `b` holds entries.
-    occupied: u128,
+    /// Bit `b % 64` of word `b / 64` set when bucket `b` holds entries.
+    occupied: [u64; WORDS],
     top: [Top; BUCKETS],
     entries: Vec<(u64, u32)>,
     next: Vec<u32>,
@@ -82,7 +104,7 @@ impl Default for OpenList {
     fn default() -> Self {
         Self {
             last: 0,
-            occupied: 0,
+            occupied: [0; WORDS],
             top: [Top::EMPTY; BUCKETS],
             entries: Vec::new(),
             next: Vec::new(),
@@ -91,9 +113,18 @@ impl Default for OpenList {
     }
 }
 
+/// The bucket of `key` (at least `last`): 0 when equal, else that of the highest digit in which
+/// the two differ and of `key`'s value there. A larger bucket holds only larger keys: above that
+/// digit all of them agree with `last`, and there a larger position or value means a larger key.
 #[inline(always)]
 fn bucket_of(key: u64, last: u64) -> usize {
-    (64 - (key ^ last).leading_zeros()) as usize
+    let differ = key ^ last;
+    if differ == 0 {
+        return 0;
+    }
+    let position = (u64::BITS - 1 - differ.leading_zeros()) / DIGIT_BITS;
+    let digit = (key >> (position * DIGIT_BITS)) as usize & (DIGIT_VALUES - 1);
+    1 + position as usize * DIGIT_VALUES + digit
 }
 
 impl OpenList {
@@ -105,7 +136,7 @@ impl OpenList {
         }
         self.free = if chunks > 0 { 0 } else { NONE };
         self.top = [Top::EMPTY; BUCKETS];
-        self.occupied = 0;
+        self.occupied = [0; WORDS];
         self.last = 0;
     }
 
@@ -133,8 +164,8 @@ impl OpenList {
             self.top[bucket] = Top { chunk, len: 0 };
         }
         if self.top[bucket].len == 0 {
-            // The bucket may have been empty. Only here: a variable `u128` shift is not free.
-            self.occupied |= 1 << bucket;
+            // The bucket may have been empty.
+            self.occupied[bucket / 64] |= 1 << (bucket % 64);
         }
         let top = &mut self.top[bucket];
         self.entries[top.chunk as usize * CHUNK + top.len as usize] = (key, cell);
@@ -192,7 +223,7 @@ impl OpenList {
         top.len -= 1;
         let entry = self.entries[top.chunk as usize * CHUNK + top.len as usize];
         if top.len == 0 && self.next[top.chunk as usize] == NONE {
-            self.occupied &= !(1 << bucket);
+            self.occupied[bucket / 64] &= !(1 << (bucket % 64));
         }
         entry
     }
@@ -200,11 +231,9 @@ impl OpenList {
     /// Removes an entry with the smallest `f` (the newest among equals).
     #[inline(always)]
     pub fn pop(&mut self) -> Option<Entry> {
-        if self.occupied & 1 == 0 {
-            if self.occupied == 0 {
-                return None;
-            }
-            self.redistribute(self.occupied.trailing_zeros() as usize);
+        if self.occupied[0] & 1 == 0 {
+            let (word, bits) = self.occupied.iter().enumerate().find(|(_, &w)| w != 0)?;
+            self.redistribute(word * 64 + bits.trailing_zeros() as usize);
         }
         let (key, cell) = self.pop_from(0);
         Some(Entry {
@@ -214,34 +243,55 @@ impl OpenList {
     }
 
     /// Empties bucket `i`, its smallest key becoming the last popped one: every other key of
-    /// the bucket differs from it below bit i − 1, so each lands in a lower bucket. Entries are
+    /// the bucket differs from it only below the bucket's digit, so each lands in a lower
+    /// bucket (all of them empty, `i` being the lowest non-empty one). Entries are
     /// moved oldest first, so each lower bucket's stack keeps the newest on top.
+    ///
+    /// A bucket whose keys are all equal — every bucket of the lowest digit holds one key —
+    /// becomes bucket 0 as it stands, without moving an entry: that final move was a quarter of
+    /// all moves on the warehouse benchmark (2.66 moves an entry without this, 2.02 with it).
     #[cold]
     fn redistribute(&mut self, i: usize) {
-        // Reverse the chain, so it runs from the oldest (full) chunk to the newest.
-        let (mut chunk, mut reversed) = (self.top[i].chunk, NONE);
-        let newest = chunk;
+        let newest = self.top[i].chunk;
         let newest_len = self.top[i].len as usize;
+        let len_of = |chunk: u32| if chunk == newest { newest_len } else { CHUNK };
+        let (mut min, mut max) = (u64::MAX, 0);
+        if i <= DIGIT_VALUES {
+            (min, max) = (self.entries[newest as usize * CHUNK].0, 0);
+        } else {
+            let mut chunk = newest;
+            while chunk != NONE {
+                let base = chunk as usize * CHUNK;
+                for &(key, _) in &self.entries[base..base + len_of(chunk)] {
+                    (min, max) = (min.min(key), max.max(key));
+                }
+                chunk = self.next[chunk as usize];
+            }
+        }
+        self.last = min;
+        self.occupied[i / 64] &= !(1 << (i % 64));
+        if i <= DIGIT_VALUES || min == max {
+            // Bucket 0 is empty, but may keep a drained chunk (see `pop_from`): free it.
+            let drained = self.top[0].chunk;
+            if drained != NONE {
+                debug_assert!(self.top[0].len == 0 && self.next[drained as usize] == NONE);
+                self.next[drained as usize] = self.free;
+                self.free = drained;
+            }
+            self.top[0] = self.top[i];
+            self.top[i] = Top::EMPTY;
+            self.occupied[0] |= 1;
+            return;
+        }
+        self.top[i] = Top::EMPTY;
+        // Reverse the chain, so it runs from the oldest (full) chunk to the newest.
+        let (mut chunk, mut reversed) = (newest, NONE);
         while chunk != NONE {
             let below = self.next[chunk as usize];
             self.next[chunk as usize] = reversed;
             reversed = chunk;
             chunk = below;
         }
-        let len_of = |chunk: u32| if chunk == newest { newest_len } else { CHUNK };
-        let mut min = u64::MAX;
-        let mut chunk = reversed;
-        while chunk != NONE {
-            let base = chunk as usize * CHUNK;
-            let keys = self.entries[base..base + len_of(chunk)]
-                .iter()
-                .map(|&(key, _)| key);
-            min = keys.fold(min, u64::min);
-            chunk = self.next[chunk as usize];
-        }
-        self.last = min;
-        self.top[i] = Top::EMPTY;
-        self.occupied &= !(1 << i);
         let mut chunk = reversed;
         while chunk != NONE {
             let base = chunk as usize * CHUNK;
@@ -277,6 +327,48 @@ mod tests {
         let order: Vec<u32> = std::iter::from_fn(|| open.pop()).map(|e| e.cell).collect();
         assert_eq!(order, vec![3, 2, 4, 1]);
         assert!(open.pop().is_none());
+    }
+
+    /// Keys over the whole `u64` range and in tight clusters, with many equal ones: pops must
+    /// come out smallest first and, among equal keys, newest first, as a sorted reference says.
+    #[test]
+    fn pops_integer_keys_in_order_newest_first_among_equals() {
+        let mut seed = 11u64;
+        let mut random = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            seed >> 11
+        };
+        for spread in [0u32, 3, 17, 40, 52] {
+            let mut open = OpenList::default();
+            // (key, push order), popped as the largest under (Reverse(key), order).
+            let mut reference: Vec<(u64, u32)> = Vec::new();
+            let mut floor = 0u64;
+            for cell in 0..4000u32 {
+                let offset = random() & ((1u64 << spread) - 1).max(1);
+                // A third of the pushes repeat a key already in the list.
+                let key = match reference.get(random() as usize % (reference.len() + 1)) {
+                    Some(&(key, _)) if random() % 3 == 0 => key,
+                    _ => floor + offset,
+                };
+                open.push_key(key, cell);
+                reference.push((key, cell));
+                if random() % 2 == 0 {
+                    reference.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+                    let expected = reference.pop().unwrap();
+                    let got = open.pop().unwrap();
+                    assert_eq!((got.f.to_bits(), got.cell), expected, "spread {spread}");
+                    floor = expected.0;
+                }
+            }
+            reference.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+            while let Some(expected) = reference.pop() {
+                let got = open.pop().unwrap();
+                assert_eq!((got.f.to_bits(), got.cell), expected, "spread {spread}");
+            }
+            assert!(open.pop().is_none());
+        }
     }
 
     #[test]
