@@ -38,7 +38,8 @@
 //! 10–20 times the most entries ever live at once (16 MB against 0.9 MB on `Boston_0_1024`). A
 //! chunk pool holds at most the live entries plus one partly filled chunk per bucket, which is
 //! what keeps a worker's whole search memory within 12 bytes per cell (see `tests/memory.rs`).
-//! Each entry takes 16 bytes (the key and the cell side by side, so a push writes one cache line).
+//! Each entry takes 16 bytes (the key and the cell side by side, so a push writes one cache
+//! line); Theta*'s carry its `g` besides, 24 bytes.
 //!
 //! A key smaller than the last popped one is raised to it. That never happens with the
 //! consistent heuristics (exact costs guarantee it); it can with an inconsistent one (Manhattan on
@@ -46,11 +47,13 @@
 
 /// One open-list entry.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Entry {
+pub(crate) struct Entry<P = ()> {
     /// Estimated total cost through the cell.
     pub f: f64,
     /// Padded cell index.
     pub cell: u32,
+    /// What the search pushed with the cell (Theta* its `g`, to tell stale entries apart).
+    pub payload: P,
 }
 
 /// Entries per chunk: small, so that the one partly filled chunk each bucket may hold costs
@@ -90,17 +93,17 @@ impl Top {
 /// so a push tests one number. Chunk `c` owns slots `c * CHUNK ..` of `entries`; `next[c]`
 /// links it to the chunk below, or, for a free chunk, to the next free one.
 #[derive(Debug)]
-pub(crate) struct OpenList {
+pub(crate) struct OpenList<P = ()> {
     last: u64,
     /// Bit `b % 64` of word `b / 64` set when bucket `b` holds entries.
     occupied: [u64; WORDS],
     top: [Top; BUCKETS],
-    entries: Vec<(u64, u32)>,
+    entries: Vec<(u64, u32, P)>,
     next: Vec<u32>,
     free: u32,
 }
 
-impl Default for OpenList {
+impl<P> Default for OpenList<P> {
     fn default() -> Self {
         Self {
             last: 0,
@@ -127,7 +130,7 @@ fn bucket_of(key: u64, last: u64) -> usize {
     1 + position as usize * DIGIT_VALUES + digit
 }
 
-impl OpenList {
+impl<P: Copy + Default> OpenList<P> {
     /// Empties the list, keeping its memory: every chunk goes back to the free list.
     pub fn clear(&mut self) {
         let chunks = self.next.len() as u32;
@@ -143,9 +146,15 @@ impl OpenList {
     /// Adds a cell with total estimate `f` (non-negative).
     #[inline(always)]
     pub fn push(&mut self, f: f64, cell: u32) {
+        self.push_with(f, cell, P::default());
+    }
+
+    /// [`push`](Self::push) with a payload that [`pop`](Self::pop) hands back.
+    #[inline(always)]
+    pub fn push_with(&mut self, f: f64, cell: u32, payload: P) {
         debug_assert!(f >= 0.0);
         let key = f.to_bits().max(self.last);
-        self.push_to(bucket_of(key, self.last), key, cell);
+        self.push_to(bucket_of(key, self.last), key, cell, payload);
     }
 
     /// Adds a cell with an integer key: the cost-aware A* keys on `f` counted in quanta, which
@@ -153,11 +162,11 @@ impl OpenList {
     #[inline(always)]
     pub fn push_key(&mut self, key: u64, cell: u32) {
         let key = key.max(self.last);
-        self.push_to(bucket_of(key, self.last), key, cell);
+        self.push_to(bucket_of(key, self.last), key, cell, P::default());
     }
 
     #[inline(always)]
-    fn push_to(&mut self, bucket: usize, key: u64, cell: u32) {
+    fn push_to(&mut self, bucket: usize, key: u64, cell: u32, payload: P) {
         if self.top[bucket].len == CHUNK as u32 {
             let chunk = self.take_chunk();
             self.next[chunk as usize] = self.top[bucket].chunk;
@@ -168,7 +177,7 @@ impl OpenList {
             self.occupied[bucket / 64] |= 1 << (bucket % 64);
         }
         let top = &mut self.top[bucket];
-        self.entries[top.chunk as usize * CHUNK + top.len as usize] = (key, cell);
+        self.entries[top.chunk as usize * CHUNK + top.len as usize] = (key, cell, payload);
         top.len += 1;
     }
 
@@ -190,7 +199,8 @@ impl OpenList {
         let more = (chunks / 2).max(4);
         self.entries.reserve_exact(more * CHUNK);
         self.next.reserve_exact(more);
-        self.entries.resize((chunks + more) * CHUNK, (0, 0));
+        self.entries
+            .resize((chunks + more) * CHUNK, (0, 0, P::default()));
         for c in chunks..chunks + more {
             self.next.push(if c + 1 < chunks + more {
                 c as u32 + 1
@@ -207,7 +217,7 @@ impl OpenList {
     /// bucket that is pushed and popped in turn at a chunk boundary does not take and return a
     /// chunk on every step.
     #[inline(always)]
-    fn pop_from(&mut self, bucket: usize) -> (u64, u32) {
+    fn pop_from(&mut self, bucket: usize) -> (u64, u32, P) {
         let top = &mut self.top[bucket];
         if top.len == 0 {
             // Release the empty top chunk and expose the full one below.
@@ -230,15 +240,16 @@ impl OpenList {
 
     /// Removes an entry with the smallest `f` (the newest among equals).
     #[inline(always)]
-    pub fn pop(&mut self) -> Option<Entry> {
+    pub fn pop(&mut self) -> Option<Entry<P>> {
         if self.occupied[0] & 1 == 0 {
             let (word, bits) = self.occupied.iter().enumerate().find(|(_, &w)| w != 0)?;
             self.redistribute(word * 64 + bits.trailing_zeros() as usize);
         }
-        let (key, cell) = self.pop_from(0);
+        let (key, cell, payload) = self.pop_from(0);
         Some(Entry {
             f: f64::from_bits(key),
             cell,
+            payload,
         })
     }
 
@@ -262,7 +273,7 @@ impl OpenList {
             let mut chunk = newest;
             while chunk != NONE {
                 let base = chunk as usize * CHUNK;
-                for &(key, _) in &self.entries[base..base + len_of(chunk)] {
+                for &(key, _, _) in &self.entries[base..base + len_of(chunk)] {
                     (min, max) = (min.min(key), max.max(key));
                 }
                 chunk = self.next[chunk as usize];
@@ -296,8 +307,8 @@ impl OpenList {
         while chunk != NONE {
             let base = chunk as usize * CHUNK;
             for slot in base..base + len_of(chunk) {
-                let (key, cell) = self.entries[slot];
-                self.push_to(bucket_of(key, min), key, cell);
+                let (key, cell, payload) = self.entries[slot];
+                self.push_to(bucket_of(key, min), key, cell, payload);
             }
             // Read to the end: only now may the chunk be reused.
             let after = self.next[chunk as usize];
@@ -309,7 +320,7 @@ impl OpenList {
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        self.entries.capacity() * std::mem::size_of::<(u64, u32)>()
+        self.entries.capacity() * std::mem::size_of::<(u64, u32, P)>()
             + self.next.capacity() * std::mem::size_of::<u32>()
     }
 }
@@ -320,7 +331,7 @@ mod tests {
 
     #[test]
     fn pops_smallest_f_newest_first() {
-        let mut open = OpenList::default();
+        let mut open = OpenList::<()>::default();
         for (f, cell) in [(5.0, 1), (3.0, 2), (3.0, 3), (4.0, 4)] {
             open.push(f, cell);
         }
@@ -341,7 +352,7 @@ mod tests {
             seed >> 11
         };
         for spread in [0u32, 3, 17, 40, 52] {
-            let mut open = OpenList::default();
+            let mut open = OpenList::<()>::default();
             // (key, push order), popped as the largest under (Reverse(key), order).
             let mut reference: Vec<(u64, u32)> = Vec::new();
             let mut floor = 0u64;
@@ -373,7 +384,7 @@ mod tests {
 
     #[test]
     fn behaves_as_a_priority_queue() {
-        let mut open = OpenList::default();
+        let mut open = OpenList::<()>::default();
         let mut seed = 7u64;
         let mut reference = Vec::new();
         let mut floor = 0.0f64;

@@ -19,6 +19,14 @@
 //! through graded cells can be dearer than assumed, so on free space this never happens).
 //! Expanded cells are never reopened.
 //!
+//! The open list is the other planners' radix heap ([`OpenList`](crate::search::open_list)),
+//! each entry carrying the `g` it was pushed with. Lazy Theta*'s keys are not monotone — a cell
+//! generated from the one just popped may have a slightly smaller `f`, because both were costed
+//! from the same parent — and the radix heap raises such a key to the last popped one, so the
+//! cell still comes out before every larger key, as from a binary heap; among equal keys the
+//! newest entry comes first, where the 4-ary heap this replaced took the smaller `f`, then the
+//! larger `g`. The paths differ a little, the work less (see the README's costmaps section).
+//!
 //! # Line of sight by jumps
 //! The walks are most of the work (one per popped cell, a few hundred cells long on a robot
 //! map, nearly all clear). On a [`PreparedMap`](crate::search::PreparedMap) they jump across
@@ -41,7 +49,6 @@
 //! never longer than the 8-neighbour path of the same search, and in practice much shorter.
 
 mod line_of_sight;
-mod open_heap;
 mod scratch;
 #[cfg(test)]
 mod skip_tests;
@@ -58,7 +65,6 @@ use super::stop::{Stop, StopReason};
 use crate::grid::{Cell, ChebyshevClearance, CostLayer, Grid};
 use line_of_sight::Traversal;
 use line_of_sight::{segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point};
-use scratch::Open;
 
 /// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,8 +131,9 @@ pub(crate) enum ThetaOutcome {
 /// - `scratch`: reused memory; keep one per thread.
 /// - `stop`: polled every [`Stop::CHECK_EVERY`] expansions.
 ///
-/// Complexity: O(n log n) heap work for n generated cells, plus one line-of-sight walk (at most
-/// the segment's length in cells) per popped cell; 16 bytes per padded cell of scratch.
+/// Complexity: O(n) open-list work for n generated cells (each entry moves between the radix
+/// heap's buckets at most 16 times), plus one line-of-sight walk (at most the segment's length in
+/// cells) per popped cell; 16 bytes per padded cell of scratch.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn theta_star(
     grid: &Grid,
@@ -227,31 +234,26 @@ impl Search<'_> {
         scratch.begin(grid.padded_len());
         let start = Point::at(self.start, stride);
         scratch.reach(self.start, 0.0, self.start, true);
-        scratch.open.push(Open {
-            f: self.heuristic(traversal, start),
-            g: 0.0,
-            cell: self.start as u32,
-        });
+        scratch
+            .open
+            .push_with(self.heuristic(traversal, start), self.start as u32, 0.0);
         counts.generated += 1;
 
         while let Some(entry) = scratch.open.pop() {
             let cell = entry.cell as usize;
             // Stale: expanded already, or improved since this entry was pushed (it is pushed
-            // again on every improvement rather than moved within the heap).
-            if scratch.is_closed(cell) || scratch.g(cell) != entry.g {
+            // again on every improvement rather than moved within the open list).
+            if scratch.is_closed(cell) || scratch.g(cell) != entry.payload {
                 continue;
             }
             let here = Point::at(cell, stride);
             if !scratch.is_verified(cell) {
-                let (g, parent) = self.set_vertex(traversal, scratch, here, entry.g);
+                let (g, parent) = self.set_vertex(traversal, scratch, here, entry.payload);
                 scratch.reach(cell, g, parent, true);
-                if g > entry.g {
+                if g > entry.payload {
                     // Dearer than its key promised: expanding it now would be out of order.
-                    scratch.open.push(Open {
-                        f: g + self.heuristic(traversal, here),
-                        g,
-                        cell: cell as u32,
-                    });
+                    let f = g + self.heuristic(traversal, here);
+                    scratch.open.push_with(f, cell as u32, g);
                     counts.generated += 1;
                     continue;
                 }
@@ -310,11 +312,8 @@ impl Search<'_> {
                 continue;
             }
             scratch.reach(next, g, parent, verified);
-            scratch.open.push(Open {
-                f: g + self.heuristic(traversal, to),
-                g,
-                cell: next as u32,
-            });
+            let f = g + self.heuristic(traversal, to);
+            scratch.open.push_with(f, next as u32, g);
             counts.generated += 1;
         }
     }

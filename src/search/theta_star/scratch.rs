@@ -5,9 +5,8 @@
 //! all three of a cell together (a parent's cost and position for every lazy candidate), so one
 //! cache line per cell beats three arrays.
 
-use super::open_heap::OpenHeap;
 use crate::grid::PageBuffer;
-use std::cmp::Ordering;
+use crate::search::open_list::OpenList;
 
 /// Bit set when the cell has been expanded.
 const CLOSED: u32 = 1;
@@ -27,49 +26,14 @@ struct Node {
     stamp: u32,
 }
 
-/// An open-list entry: `f`, the `g` it was pushed with (a cell whose `g` has changed since is a
-/// stale duplicate), and the padded cell.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Open {
-    pub f: f64,
-    pub g: f64,
-    pub cell: u32,
-}
-
-impl PartialEq for Open {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Open {}
-
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Open {
-    /// "Greater" pops first from the max-heap: the smaller `f`, and among equal `f` the larger
-    /// `g` (the node that went furthest, which in open space is the one on the straight line),
-    /// and among those the smaller cell, so that the order is total and no heap's internals
-    /// can choose between entries.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .f
-            .total_cmp(&self.f)
-            .then_with(|| self.g.total_cmp(&other.g))
-            .then_with(|| other.cell.cmp(&self.cell))
-    }
-}
-
 /// Reusable memory for one Theta* search at a time; keep one per worker thread.
 #[derive(Debug, Default)]
 pub struct ThetaScratch {
     generation: u32,
     nodes: PageBuffer<Node>,
-    pub(super) open: OpenHeap,
+    /// The open list, each entry with the `g` it was pushed with: a cell whose `g` has changed
+    /// since is a stale duplicate.
+    pub(super) open: OpenList<f64>,
 }
 
 impl ThetaScratch {
@@ -97,7 +61,7 @@ impl ThetaScratch {
 
     /// Bytes held by the records and the open list.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.memory_bytes() + self.open.capacity() * std::mem::size_of::<Open>()
+        self.nodes.memory_bytes() + self.open.memory_bytes()
     }
 
     #[inline(always)]
@@ -153,16 +117,6 @@ impl ThetaScratch {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn open_list_pops_smallest_f_then_largest_g() {
-        let mut heap = OpenHeap::default();
-        for (f, g, cell) in [(2.0, 1.0, 1), (1.0, 0.5, 2), (1.0, 0.9, 3), (3.0, 0.0, 4)] {
-            heap.push(Open { f, g, cell });
-        }
-        let order: Vec<u32> = std::iter::from_fn(|| heap.pop().map(|o| o.cell)).collect();
-        assert_eq!(order, [3, 2, 1, 4]);
-    }
 
     #[test]
     fn a_new_generation_forgets_every_cell() {
