@@ -43,7 +43,8 @@
 //!
 //! A key smaller than the last popped one is raised to it. That never happens with the
 //! consistent heuristics (exact costs guarantee it); it can with an inconsistent one (Manhattan on
-//! eight neighbours), which is not optimal anyway, or by one rounding step with Euclidean.
+//! eight neighbours), which is not optimal anyway, or by one rounding step with Euclidean. Lazy
+//! Theta*, whose keys are not monotone, relies on it (see `theta_star`).
 
 /// One open-list entry.
 #[derive(Debug, Clone, Copy, PartialEq)]
