@@ -384,6 +384,17 @@ mod tests {
     }
 
     #[test]
+    fn each_entry_comes_back_with_its_payload() {
+        let mut open = OpenList::<f64>::default();
+        for (f, cell, g) in [(5.0, 1, 0.5), (3.0, 2, 1.5), (3.0, 3, 2.5), (4.0, 1, 3.5)] {
+            open.push_with(f, cell, g);
+        }
+        let popped: Vec<(u32, f64)> =
+            std::iter::from_fn(|| open.pop().map(|e| (e.cell, e.payload))).collect();
+        assert_eq!(popped, [(3, 2.5), (2, 1.5), (1, 3.5), (1, 0.5)]);
+    }
+
+    #[test]
     fn behaves_as_a_priority_queue() {
         let mut open = OpenList::<()>::default();
         let mut seed = 7u64;
