@@ -269,7 +269,8 @@ impl<P: Copy + Default> OpenList<P> {
         let len_of = |chunk: u32| if chunk == newest { newest_len } else { CHUNK };
         let (mut min, mut max) = (u64::MAX, 0);
         if i <= DIGIT_VALUES {
-            (min, max) = (self.entries[newest as usize * CHUNK].0, 0);
+            let key = self.entries[newest as usize * CHUNK].0;
+            (min, max) = (key, key);
         } else {
             let mut chunk = newest;
             while chunk != NONE {
@@ -282,7 +283,7 @@ impl<P: Copy + Default> OpenList<P> {
         }
         self.last = min;
         self.occupied[i / 64] &= !(1 << (i % 64));
-        if i <= DIGIT_VALUES || min == max {
+        if min == max {
             // Bucket 0 is empty, but may keep a drained chunk (see `pop_from`): free it.
             let drained = self.top[0].chunk;
             if drained != NONE {
