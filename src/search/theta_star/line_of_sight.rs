@@ -189,9 +189,38 @@ pub(super) fn segment_units<T: Traversal>(
     walk(grid, from, to, |u| units += traversal.units(u)).then_some(units)
 }
 
+/// What [`segment_units_skipping`] learns about a visible segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Sight {
+    /// The traversal units of the cells the segment enters, as [`segment_units`] sums them.
+    pub units: u64,
+    /// A lower bound on the [`ChebyshevClearance`] of every cell the walk visits and of its
+    /// end cell (the parent); 0 when the walk stepped cell by cell anywhere. A neighbour of the
+    /// segment's child sees the same parent across plain free space when this is at least
+    /// [`Sight::CERTIFIES`] (see `Search::expand` for why).
+    pub tube: u8,
+}
+
+impl Sight {
+    /// The least [`tube`](Self::tube) from which a neighbour's segment needs no walk.
+    pub const CERTIFIES: u8 = 4;
+    /// How much narrower the neighbour's tube is, at most.
+    pub const NARROWING: u8 = 2;
+}
+
+/// The clearance every cell between two cells of a walk `steps` apart keeps at least, from
+/// theirs, `a` and `b`: a cell `i` steps after the first is within Chebyshev distance `i` of it
+/// and `steps − i` of the second, and the field is 1-Lipschitz, so its clearance is at least
+/// `max(a − i, b − steps + i)`, whose least value over `i` is at least `⌊(a + b − steps) / 2⌋`.
+#[inline(always)]
+fn between(a: i32, b: i32, steps: isize) -> i32 {
+    (a + b - steps as i32) >> 1
+}
+
 /// [`segment_units`], with the walk jumping across plain free space by the map's
-/// [`ChebyshevClearance`]: the same `Option<units>` for every segment, in far fewer steps where
-/// the segment runs clear of obstacles and graded cells.
+/// [`ChebyshevClearance`]: the same units for every segment (`None` exactly when
+/// [`segment_units`] is `None`), in far fewer steps where the segment runs clear of obstacles
+/// and graded cells, and the [`Sight::tube`] around it.
 ///
 /// # Why a jump gives the cell walk's answer
 /// Every step of the walk advances the major axis (the longer of `dx`, `dy`) by one, so the
@@ -207,6 +236,9 @@ pub(super) fn segment_units<T: Traversal>(
 /// two reads are in flight instead of one waiting on the other: when that point lies within
 /// the first read's clear steps, its own clear steps extend the jump (two overlapping clear
 /// stretches make one). On the costmaps bench's layer that cut the turns by a fifth.
+///
+/// The tube comes from the same reads: consecutive cells read, in walk order, bound the
+/// clearance of every cell between them ([`between`]), and the parent's clearance is read once.
 #[inline(always)]
 pub(super) fn segment_units_skipping<T: Traversal>(
     grid: &Grid,
@@ -214,7 +246,7 @@ pub(super) fn segment_units_skipping<T: Traversal>(
     traversal: &T,
     from: Point,
     to: Point,
-) -> Option<u64> {
+) -> Option<Sight> {
     let line = Bresenham::new(grid, from, to);
     let mut units = 0u64;
     // Major steps taken; the position, cost-layer index and error term after them.
@@ -223,17 +255,26 @@ pub(super) fn segment_units_skipping<T: Traversal>(
     // How far ahead to read the field as well: the last jump's length (the clearance along a
     // segment changes slowly).
     let mut ahead = 1;
+    // The last cell read, in walk order (its step and clearance), and the tube so far.
+    let (mut read_n, mut read_c) = (0, i32::from(clearance.at(p as usize)));
+    let mut tube = read_c;
+    let end = i32::from(clearance.at(to.padded));
     while n < line.len {
         let probe = (n + ahead).min(line.len);
         let (probe_p, _, _) = line.after(probe);
-        let room = isize::from(clearance.at(p as usize)) - 1;
-        let room_there = isize::from(clearance.at(probe_p as usize)) - 1;
+        let here = i32::from(clearance.at(p as usize));
+        let there = i32::from(clearance.at(probe_p as usize));
+        tube = tube.min(between(read_c, here, n - read_n));
+        let (room, room_there) = (here as isize - 1, there as isize - 1);
         if room > 0 {
             // The steps up to `n + room` are clear; if the probe lies within them, so are its
             // own `room_there` steps beyond it.
             let reach = if probe <= n + room {
+                tube = tube.min(between(here, there, probe - n));
+                (read_n, read_c) = (probe, there);
                 (n + room).max(probe + room_there)
             } else {
+                (read_n, read_c) = (n, here);
                 n + room
             };
             let jump = reach.min(line.len) - n;
@@ -243,7 +284,8 @@ pub(super) fn segment_units_skipping<T: Traversal>(
             (p, u, e) = line.after(n);
             continue;
         }
-        // One step of [`walk`], verbatim.
+        // One step of [`walk`], verbatim; the segment is no longer in plain free space.
+        tube = 0;
         if !grid.is_free_padded(p as usize) {
             return None;
         }
@@ -269,7 +311,11 @@ pub(super) fn segment_units_skipping<T: Traversal>(
         }
         n += 1;
     }
-    Some(units)
+    tube = tube.min(between(read_c, end, line.len - read_n));
+    Some(Sight {
+        units,
+        tube: tube.clamp(0, i32::from(u8::MAX)) as u8,
+    })
 }
 
 /// The walk of one segment in closed form: where [`walk`] is after any number of steps.
@@ -282,8 +328,9 @@ pub(super) struct Bresenham {
     /// major axis, `dy − 1` when y is.
     across: isize,
     bias: isize,
-    /// `1 / 2·len`.
-    reciprocal: f64,
+    /// `⌊2⁶⁴ / 2·len⌋ + 1`, with which [`minor`](Self::minor) divides by a multiplication; 0
+    /// when the segment is too long for that to be exact (see there).
+    magic: u64,
     step_x: isize,
     step_y: isize,
     unpadded_x: isize,
@@ -293,10 +340,17 @@ pub(super) struct Bresenham {
 }
 
 impl Bresenham {
+    /// Segments shorter than this divide by multiplication in [`minor`](Self::minor).
+    const MAGIC_LEN: isize = 1 << 20;
+
     #[inline(always)]
     pub fn new(grid: &Grid, from: Point, to: Point) -> Self {
-        let stride = grid.stride() as isize;
-        let width = grid.width() as isize;
+        Self::on(grid.stride() as isize, grid.width() as isize, from, to)
+    }
+
+    /// [`new`](Self::new) on a map of padded `stride` and `width` cells.
+    #[inline(always)]
+    fn on(stride: isize, width: isize, from: Point, to: Point) -> Self {
         let dx = (to.x - from.x).abs();
         let dy = (to.y - from.y).abs();
         let sx: isize = if from.x < to.x { 1 } else { -1 };
@@ -308,7 +362,12 @@ impl Bresenham {
             len,
             across: dx.min(dy),
             bias: if dx >= dy { dx } else { dy - 1 },
-            reciprocal: 1.0 / (2 * len) as f64,
+            // A segment of no steps never divides; `max(1)` only keeps the division defined.
+            magic: if len < Self::MAGIC_LEN {
+                u64::MAX / (2 * len.max(1)) as u64 + 1
+            } else {
+                0
+            },
             step_x: sx,
             step_y: sy * stride,
             unpadded_x: sx,
@@ -330,17 +389,22 @@ impl Bresenham {
     /// moves x too exactly when `e2 > −dy`; `e = dx − dy + n·dx − m·dy` gives
     /// `m = ⌈(2n·dx − dy) / 2dy⌉ = ⌊(2n·dx + dy − 1) / 2dy⌋` (the numerator is never negative).
     ///
-    /// The quotient is taken through `f64` with the divisor's reciprocal, computed once per
-    /// segment (a jump then costs a multiplication instead of a 64-bit division, measured as a
-    /// tenth of the search's time), and made exact by one integer correction each way: for a
-    /// numerator below 2⁵² the product is within one of the true quotient.
+    /// The quotient is a multiplication by the divisor's rounded-up reciprocal, `magic = ⌊2⁶⁴/d⌋
+    /// + 1` for `d = 2·len`, computed once per segment, and the high word of the 128-bit
+    /// product (a jump then costs one multiplication instead of a 64-bit division, which was a
+    /// tenth of the search's time, or of the float reciprocal and two correcting multiplications
+    /// that replaced it, a quarter). It is exact: `magic = 2⁶⁴/d + ε` with `0 < ε ≤ 1`, so
+    /// `N·magic/2⁶⁴ = N/d + N·ε/2⁶⁴`, and the error stays below the `1/d` that separates `N/d`
+    /// from the next whole number as long as `N·d < 2⁶⁴`. With `N ≤ 2·len² + len` that holds for
+    /// `len < 2²⁰` ([`MAGIC_LEN`](Self::MAGIC_LEN)); a longer segment divides.
     #[inline(always)]
     fn minor(&self, n: isize) -> isize {
-        let numerator = 2 * n * self.across + self.bias;
-        let guess = (numerator as f64 * self.reciprocal) as isize;
-        let divisor = 2 * self.len;
-        let guess = guess - isize::from(guess * divisor > numerator);
-        guess + isize::from((guess + 1) * divisor <= numerator)
+        let numerator = (2 * n * self.across + self.bias) as u64;
+        if self.magic != 0 {
+            ((u128::from(numerator) * u128::from(self.magic)) >> 64) as isize
+        } else {
+            (numerator / (2 * self.len) as u64) as isize
+        }
     }
 
     /// The padded index, the cost-layer index and the error term after `n` steps.
@@ -353,5 +417,57 @@ impl Bresenham {
             self.from_unpadded + xs * self.unpadded_x + ys * self.unpadded_y,
             self.dx - self.dy - xs * self.dy + ys * self.dx,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The segment of a walk `dx` by `dy` from the top-left cell of a map wide enough for it.
+    fn line(dx: isize, dy: isize) -> Bresenham {
+        let width = dx + 1;
+        let stride = width + 2;
+        let from = Point {
+            padded: stride as usize + 1,
+            x: 1,
+            y: 1,
+        };
+        let to = Point {
+            padded: ((dy + 1) * stride + dx + 1) as usize,
+            x: dx + 1,
+            y: dy + 1,
+        };
+        Bresenham::on(stride, width, from, to)
+    }
+
+    #[test]
+    fn the_multiplying_division_is_exact_up_to_the_longest_segments() {
+        let lengths = (1..200).chain([
+            (1 << 20) - 1,
+            (1 << 20) - 2,
+            999_983,
+            1 << 19,
+            1 << 20,
+            3 << 20,
+        ]);
+        for len in lengths {
+            let acrosses = [0, 1, 2, len / 3, len / 2, len - 1, len];
+            for across in acrosses.into_iter().filter(|&a| a <= len) {
+                for (dx, dy) in [(len, across), (across, len)] {
+                    let line = line(dx, dy);
+                    assert_eq!(line.magic == 0, len >= Bresenham::MAGIC_LEN);
+                    let steps = [0, 1, 2, len / 7, len / 2, len - 2, len - 1, len];
+                    for n in steps.into_iter().filter(|&n| (0..=len).contains(&n)) {
+                        let numerator = 2 * n * line.across + line.bias;
+                        assert_eq!(
+                            line.minor(n),
+                            numerator / (2 * len),
+                            "dx {dx}, dy {dy}, step {n}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

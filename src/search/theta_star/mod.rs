@@ -39,6 +39,11 @@
 //! query pays (13–25 ms on the 2000 × 2000 `100by100_10`, measured with the timing harness
 //! on the shared 2-core machine under load). A bare [`Grid`] has nowhere to keep it and walks every cell.
 //!
+//! The same reads bound the clearance along the whole segment (its *tube*), and a neighbour of
+//! a cell whose segment ran in a tube of 4 or more needs no walk at all: its own segment to the
+//! same parent provably crosses plain free space only (see `Search::expand`). On the costmaps
+//! bench's pairs that spares a fifth of the walks (1.40 M of 6.68 M).
+//!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
 //! (Nav2's neighbour generation, `theta_star.cpp` lines 116–126, cuts corners; its line of sight does
@@ -61,10 +66,14 @@ pub use scratch::ThetaScratch;
 
 use super::astar::Counts;
 use super::moves::{MoveTable, Neighborhood};
+use super::open_list::OpenList;
 use super::stop::{Stop, StopReason};
 use crate::grid::{Cell, ChebyshevClearance, CostLayer, Grid};
 use line_of_sight::Traversal;
-use line_of_sight::{segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point};
+use line_of_sight::{
+    segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point, Sight,
+};
+use scratch::Nodes;
 
 /// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,8 +141,8 @@ pub(crate) enum ThetaOutcome {
 /// - `stop`: polled every [`Stop::CHECK_EVERY`] expansions.
 ///
 /// Complexity: O(n) open-list work for n generated cells (each entry moves between the radix
-/// heap's buckets at most 16 times), plus one line-of-sight walk (at most the segment's length in
-/// cells) per popped cell; 16 bytes per padded cell of scratch.
+/// heap's buckets at most 16 times), plus at most one line-of-sight walk (at most the segment's
+/// length in cells) per popped cell; 16 bytes per padded cell of scratch.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn theta_star(
     grid: &Grid,
@@ -193,13 +202,22 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    /// The traversal units of the segment `from` → `to`, or `None` without line of sight.
+    /// The traversal units and tube of the segment `from` → `to`, or `None` without line of
+    /// sight; the tube is 0 without a clearance field.
     #[inline(always)]
-    fn sight<T: Traversal>(&self, traversal: &T, from: Point, to: Point) -> Option<u64> {
+    fn sight<T: Traversal>(&self, traversal: &T, from: Point, to: Point) -> Option<Sight> {
         match self.clearance {
             Some(clearance) => segment_units_skipping(self.grid, clearance, traversal, from, to),
-            None => segment_units(self.grid, traversal, from, to),
+            None => {
+                segment_units(self.grid, traversal, from, to).map(|units| Sight { units, tube: 0 })
+            }
         }
+    }
+
+    /// The clearance of a padded cell, 0 without a field.
+    #[inline(always)]
+    fn clearance_at(&self, padded: usize) -> u8 {
+        self.clearance.map_or(0, |field| field.at(padded))
     }
 
     /// The cost of the segment `from` → `to` whose traversal units are known.
@@ -232,110 +250,150 @@ impl Search<'_> {
     ) -> ThetaOutcome {
         let (grid, stride) = (self.grid, self.stride);
         scratch.begin(grid.padded_len());
+        let (mut nodes, open) = scratch.view();
         let start = Point::at(self.start, stride);
-        scratch.reach(self.start, 0.0, self.start, true);
-        scratch
-            .open
-            .push_with(self.heuristic(traversal, start), self.start as u32, 0.0);
+        nodes.reach(self.start, 0.0, self.start, true, 0);
+        open.push_with(self.heuristic(traversal, start), self.start as u32, 0.0);
         counts.generated += 1;
 
-        while let Some(entry) = scratch.open.pop() {
+        while let Some(entry) = open.pop() {
             let cell = entry.cell as usize;
             // Stale: expanded already, or improved since this entry was pushed (it is pushed
             // again on every improvement rather than moved within the open list).
-            if scratch.is_closed(cell) || scratch.g(cell) != entry.payload {
+            if nodes.is_closed(cell) || nodes.g(cell) != entry.payload {
                 continue;
             }
             let here = Point::at(cell, stride);
-            if !scratch.is_verified(cell) {
-                let (g, parent) = self.set_vertex(traversal, scratch, here, entry.payload);
-                scratch.reach(cell, g, parent, true);
-                if g > entry.payload {
-                    // Dearer than its key promised: expanding it now would be out of order.
-                    let f = g + self.heuristic(traversal, here);
-                    scratch.open.push_with(f, cell as u32, g);
-                    counts.generated += 1;
-                    continue;
+            if !nodes.is_verified(cell) {
+                if nodes.tube(cell) != 0 {
+                    // Certified by its generator (see `expand`): the segment is clear and costs
+                    // what was assumed, as a walk would have found.
+                    nodes.verify(cell);
+                } else {
+                    let (g, parent, tube) = self.set_vertex(traversal, &nodes, here, entry.payload);
+                    nodes.reach(cell, g, parent, true, tube);
+                    if g > entry.payload {
+                        // Dearer than its key promised: expanding it now would be out of order.
+                        let f = g + self.heuristic(traversal, here);
+                        open.push_with(f, cell as u32, g);
+                        counts.generated += 1;
+                        continue;
+                    }
                 }
             }
             if here == self.goal {
-                return ThetaOutcome::Found(self.reconstruct(traversal, scratch));
+                return ThetaOutcome::Found(self.reconstruct(traversal, &nodes));
             }
-            scratch.close(cell);
+            nodes.close(cell);
             counts.expanded += 1;
             if counts.expanded % Stop::CHECK_EVERY == 1 {
                 if let Some(reason) = stop.check() {
                     return ThetaOutcome::Stopped(reason);
                 }
             }
-            self.expand(traversal, scratch, here, counts);
+            self.expand(traversal, &mut nodes, open, here, counts);
         }
         ThetaOutcome::Exhausted
     }
 
     /// Queues the neighbours of `here`, each assuming line of sight to `here`'s parent.
+    ///
+    /// # Neighbours that need no walk
+    /// When `here`'s own segment to the parent `p` has a tube of `t ≥ 4` (every cell it crosses,
+    /// and `p`, at Chebyshev clearance `t` or more), a neighbour `n` sees `p` across plain free
+    /// space, and is queued with that proof, its tube `t − 2`. Why: a Bresenham cell at step
+    /// `k` of a walk is within Chebyshev distance ½ of the segment's point at the same major
+    /// coordinate (`minor(k)` is `k · slope` rounded), and any point of a segment is within 1
+    /// of the walk's cells or its end (the nearer of the two cells around it). The point of
+    /// `n p` at a fraction `s` of the way from `p` is within `s · |n − here| ≤ 1` of the point
+    /// of `here p` at the same fraction. So each cell `n`'s walk visits is within
+    /// `½ + 1 + 1`, hence (whole cells) 2, of a cell `here`'s walk crossed or of `p`; the
+    /// corner cells its diagonal steps check are within 3; and clearance `t` means every cell
+    /// within `t − 1` is free and costs what a free cell costs. The walk would therefore find
+    /// no obstacle and exactly the free-cell units the lazy cost assumed, and pop the cell as
+    /// it was queued: skipping it changes no path (the timing harness's digests are the same).
     #[inline(always)]
     fn expand<T: Traversal>(
         &self,
         traversal: &T,
-        scratch: &mut ThetaScratch,
+        nodes: &mut Nodes<'_>,
+        open: &mut OpenList<f64>,
         here: Point,
         counts: &mut Counts,
     ) {
         let cell = here.padded;
-        let parent = scratch.parent(cell);
+        let parent = nodes.parent(cell);
         let from_start = parent == cell;
         let base = Point::at(parent, self.stride);
-        let base_g = scratch.g(parent);
+        let base_g = nodes.g(parent);
+        let tube = nodes.tube(cell);
+        let inherited = if tube >= Sight::CERTIFIES {
+            tube - Sight::NARROWING
+        } else {
+            0
+        };
         let mut legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
         while legal != 0 {
             let d = legal.trailing_zeros() as usize;
             legal &= legal - 1;
             let next = (cell as isize + self.moves.offsets[d]) as usize;
-            if scratch.is_closed(next) {
+            if nodes.is_closed(next) {
                 continue;
             }
             let to = Point::at(next, self.stride);
             // From the start the parent is the cell itself and the move is exact; elsewhere the
             // segment from the parent is assumed clear and as cheap as free cells can make it.
-            let (g, verified) = if from_start {
+            let (g, verified, tube) = if from_start {
+                // The walk from `next` to the start visits `next` alone.
                 let units = traversal.units(to.unpadded(self.width));
-                (base_g + self.segment(traversal, base, to, units), true)
+                let tube = self.clearance_at(next).min(self.clearance_at(cell));
+                (
+                    base_g + self.segment(traversal, base, to, units),
+                    true,
+                    tube,
+                )
             } else {
                 let cells = (to.x - base.x)
                     .unsigned_abs()
                     .max((to.y - base.y).unsigned_abs());
                 let units = traversal.least_units(cells as u64);
-                (base_g + self.segment(traversal, base, to, units), false)
+                (
+                    base_g + self.segment(traversal, base, to, units),
+                    false,
+                    inherited,
+                )
             };
-            if scratch.is_seen(next) && g >= scratch.g(next) {
+            if nodes.is_seen(next) && g >= nodes.g(next) {
                 continue;
             }
-            scratch.reach(next, g, parent, verified);
+            nodes.reach(next, g, parent, verified, tube);
             let f = g + self.heuristic(traversal, to);
-            scratch.open.push_with(f, next as u32, g);
+            open.push_with(f, next as u32, g);
             counts.generated += 1;
         }
     }
 
-    /// Lazy Theta*'s SetVertex: the exact cost and parent of a popped cell whose parent was
-    /// assumed visible. The assumed parent if it is visible at the cost assumed (`key`); else
-    /// the cheapest of it (if visible) and the expanded neighbours reached by one legal move.
+    /// Lazy Theta*'s SetVertex: the exact cost, parent and tube of a popped cell whose parent
+    /// was assumed visible. The assumed parent if it is visible at the cost assumed (`key`);
+    /// else the cheapest of it (if visible) and the expanded neighbours reached by one legal
+    /// move.
     fn set_vertex<T: Traversal>(
         &self,
         traversal: &T,
-        scratch: &ThetaScratch,
+        nodes: &Nodes<'_>,
         here: Point,
         key: f64,
-    ) -> (f64, usize) {
+    ) -> (f64, usize, u8) {
         let cell = here.padded;
-        let assumed = scratch.parent(cell);
+        let assumed = nodes.parent(cell);
         let mut best = (f64::INFINITY, assumed);
+        let mut tube = 0;
         let parent = Point::at(assumed, self.stride);
-        if let Some(units) = self.sight(traversal, here, parent) {
-            best.0 = scratch.g(assumed) + self.segment(traversal, parent, here, units);
+        if let Some(sight) = self.sight(traversal, here, parent) {
+            best.0 = nodes.g(assumed) + self.segment(traversal, parent, here, sight.units);
+            tube = sight.tube;
             if best.0 <= key {
-                return best;
+                return (best.0, best.1, tube);
             }
         }
         let own_units = traversal.units(here.unpadded(self.width));
@@ -344,25 +402,29 @@ impl Search<'_> {
             let d = legal.trailing_zeros() as usize;
             legal &= legal - 1;
             let next = (cell as isize + self.moves.offsets[d]) as usize;
-            if scratch.is_closed(next) {
+            if nodes.is_closed(next) {
                 let from = Point::at(next, self.stride);
-                let g = scratch.g(next) + self.segment(traversal, from, here, own_units);
+                let g = nodes.g(next) + self.segment(traversal, from, here, own_units);
                 if g < best.0 {
                     best = (g, next);
                 }
             }
         }
-        best
+        if best.1 != assumed {
+            // A one-move segment: its walk visits `here` alone.
+            tube = self.clearance_at(cell).min(self.clearance_at(best.1));
+        }
+        (best.0, best.1, tube)
     }
 
     /// The waypoints and the rasterised cells from start to goal, walked back from the goal,
     /// with the corners that cost nothing to skip taken out ([`Self::pull_strings`]).
-    fn reconstruct<T: Traversal>(&self, traversal: &T, scratch: &ThetaScratch) -> ThetaFound {
+    fn reconstruct<T: Traversal>(&self, traversal: &T, nodes: &Nodes<'_>) -> ThetaFound {
         let (grid, stride) = (self.grid, self.stride);
         let mut corners = vec![self.goal];
         let mut child = self.goal;
         while child.padded != self.start {
-            child = Point::at(scratch.parent(child.padded), stride);
+            child = Point::at(nodes.parent(child.padded), stride);
             corners.push(child);
         }
         let corners = self.pull_strings(traversal, corners);
@@ -408,7 +470,7 @@ impl Search<'_> {
     fn pull_strings<T: Traversal>(&self, traversal: &T, corners: Vec<Point>) -> Vec<Point> {
         let cost = |child: Point, parent: Point| {
             self.sight(traversal, child, parent)
-                .map(|units| self.segment(traversal, parent, child, units))
+                .map(|sight| self.segment(traversal, parent, child, sight.units))
         };
         let mut kept: Vec<Point> = Vec::with_capacity(corners.len());
         for (i, &corner) in corners.iter().enumerate() {

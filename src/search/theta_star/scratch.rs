@@ -3,7 +3,13 @@
 //!
 //! One 16-byte record per padded cell — cost, parent, stamp side by side — because Theta* reads
 //! all three of a cell together (a parent's cost and position for every lazy candidate), so one
-//! cache line per cell beats three arrays.
+//! cache line per cell beats three arrays. The stamp also keeps the cell's tube (see
+//! [`Nodes::tube`]):
+//!
+//! ```text
+//!  31          10 9      2 1        0
+//! [ generation   ][ tube  ][verified][closed]
+//! ```
 
 use crate::grid::PageBuffer;
 use crate::search::open_list::OpenList;
@@ -13,7 +19,9 @@ const CLOSED: u32 = 1;
 /// Bit set when the cell's parent has been checked for line of sight and its cost is exact;
 /// a lazily generated cell carries an assumed parent and a lower bound until it is popped.
 const VERIFIED: u32 = 2;
-const GENERATION_SHIFT: u32 = 2;
+const TUBE_SHIFT: u32 = 2;
+const TUBE_MASK: u32 = 0xff << TUBE_SHIFT;
+const GENERATION_SHIFT: u32 = 10;
 const MAX_GENERATION: u32 = u32::MAX >> GENERATION_SHIFT;
 
 /// `repr(C)` and without padding, so that it is [`Pod`](bytemuck::Pod): the records live in a
@@ -64,53 +72,88 @@ impl ThetaScratch {
         self.nodes.memory_bytes() + self.open.memory_bytes()
     }
 
-    #[inline(always)]
-    pub(super) fn is_seen(&self, cell: usize) -> bool {
-        self.nodes.as_slice()[cell].stamp >> GENERATION_SHIFT == self.generation
-    }
-
-    #[inline(always)]
-    pub(super) fn is_closed(&self, cell: usize) -> bool {
-        self.nodes.as_slice()[cell].stamp == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
-    }
-
-    #[inline(always)]
-    pub(super) fn is_verified(&self, cell: usize) -> bool {
-        self.nodes.as_slice()[cell].stamp & VERIFIED != 0
-    }
-
-    /// The cost of a seen cell: exact once verified, a lower bound before.
-    #[inline(always)]
-    pub(super) fn g(&self, cell: usize) -> f64 {
-        self.nodes.as_slice()[cell].g
-    }
-
-    #[inline(always)]
-    pub(super) fn parent(&self, cell: usize) -> usize {
-        self.nodes.as_slice()[cell].parent as usize
-    }
-
-    /// Records a (better) cost and parent for an open cell.
-    #[inline(always)]
-    pub(super) fn reach(&mut self, cell: usize, g: f64, parent: usize, verified: bool) {
-        let flag = if verified { VERIFIED } else { 0 };
-        self.nodes.as_mut_slice()[cell] = Node {
-            g,
-            parent: parent as u32,
-            stamp: self.generation << GENERATION_SHIFT | flag,
+    /// The search's view of the records, and the open list.
+    pub(super) fn view(&mut self) -> (Nodes<'_>, &mut OpenList<f64>) {
+        let nodes = Nodes {
+            generation: self.generation,
+            nodes: self.nodes.as_mut_slice(),
         };
-    }
-
-    /// Marks a verified cell as expanded.
-    #[inline(always)]
-    pub(super) fn close(&mut self, cell: usize) {
-        self.nodes.as_mut_slice()[cell].stamp |= CLOSED;
+        (nodes, &mut self.open)
     }
 
     /// Makes the next [`begin`](Self::begin) wrap the generation.
     #[cfg(test)]
     pub(super) fn force_wrap(&mut self) {
         self.generation = MAX_GENERATION;
+    }
+}
+
+/// A search's access to the records of [`ThetaScratch`]: the current generation and the records
+/// as a plain slice, taken once so that the loop indexes memory directly (through the
+/// [`PageBuffer`] every access would first ask where the records live).
+pub(super) struct Nodes<'a> {
+    generation: u32,
+    nodes: &'a mut [Node],
+}
+
+impl Nodes<'_> {
+    #[inline(always)]
+    pub(super) fn is_seen(&self, cell: usize) -> bool {
+        self.nodes[cell].stamp >> GENERATION_SHIFT == self.generation
+    }
+
+    #[inline(always)]
+    pub(super) fn is_closed(&self, cell: usize) -> bool {
+        self.nodes[cell].stamp & !TUBE_MASK
+            == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
+    }
+
+    #[inline(always)]
+    pub(super) fn is_verified(&self, cell: usize) -> bool {
+        self.nodes[cell].stamp & VERIFIED != 0
+    }
+
+    /// The cost of a seen cell: exact once verified, a lower bound before.
+    #[inline(always)]
+    pub(super) fn g(&self, cell: usize) -> f64 {
+        self.nodes[cell].g
+    }
+
+    #[inline(always)]
+    pub(super) fn parent(&self, cell: usize) -> usize {
+        self.nodes[cell].parent as usize
+    }
+
+    /// The tube of a seen cell: for a verified cell, a lower bound on the Chebyshev clearance
+    /// of every cell its segment to its parent crosses, and of the parent (0 when unknown); for
+    /// a lazily generated one, nonzero only when its segment is already known to run across
+    /// plain free space, as that bound.
+    #[inline(always)]
+    pub(super) fn tube(&self, cell: usize) -> u8 {
+        ((self.nodes[cell].stamp & TUBE_MASK) >> TUBE_SHIFT) as u8
+    }
+
+    /// Records a (better) cost, parent and tube for an open cell.
+    #[inline(always)]
+    pub(super) fn reach(&mut self, cell: usize, g: f64, parent: usize, verified: bool, tube: u8) {
+        let flag = if verified { VERIFIED } else { 0 };
+        self.nodes[cell] = Node {
+            g,
+            parent: parent as u32,
+            stamp: self.generation << GENERATION_SHIFT | u32::from(tube) << TUBE_SHIFT | flag,
+        };
+    }
+
+    /// Marks a lazily generated cell's cost and parent as exact, keeping its tube.
+    #[inline(always)]
+    pub(super) fn verify(&mut self, cell: usize) {
+        self.nodes[cell].stamp |= VERIFIED;
+    }
+
+    /// Marks a verified cell as expanded.
+    #[inline(always)]
+    pub(super) fn close(&mut self, cell: usize) {
+        self.nodes[cell].stamp |= CLOSED;
     }
 }
 
@@ -122,19 +165,27 @@ mod tests {
     fn a_new_generation_forgets_every_cell() {
         let mut scratch = ThetaScratch::default();
         scratch.begin(10);
-        scratch.reach(3, 1.0, 2, true);
-        scratch.close(3);
-        assert!(scratch.is_closed(3) && scratch.is_seen(3));
+        let (mut nodes, _) = scratch.view();
+        nodes.reach(3, 1.0, 2, true, 255);
+        assert_eq!(nodes.tube(3), 255);
+        nodes.close(3);
+        assert!(nodes.is_closed(3) && nodes.is_seen(3) && nodes.is_verified(3));
+        assert_eq!(nodes.tube(3), 255);
+        nodes.reach(4, 2.0, 3, false, 7);
+        assert!(!nodes.is_verified(4) && nodes.tube(4) == 7);
+        nodes.verify(4);
+        assert!(nodes.is_verified(4) && !nodes.is_closed(4) && nodes.tube(4) == 7);
         scratch.begin(10);
-        assert!(!scratch.is_seen(3) && !scratch.is_closed(3));
+        let (nodes, _) = scratch.view();
+        assert!(!nodes.is_seen(3) && !nodes.is_closed(3));
         // Generation 1 again after the wrap: only zeroed stamps keep generation 1's cells unseen.
         let mut scratch = ThetaScratch::default();
         scratch.begin(10);
-        scratch.reach(3, 1.0, 2, true);
+        scratch.view().0.reach(3, 1.0, 2, true, 0);
         scratch.force_wrap();
         scratch.begin(10);
         assert!(
-            !scratch.is_seen(3),
+            !scratch.view().0.is_seen(3),
             "a wrapped generation clears the stamps"
         );
         assert_eq!(ThetaScratch::BYTES_PER_CELL, 16);
