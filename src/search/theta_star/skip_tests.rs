@@ -102,28 +102,15 @@ fn jumps_answer_as_the_cell_walk_on_random_segments() {
             let (a, b) = (pick(&mut rng), pick(&mut rng));
             let from = Point::at(grid.padded_index(a), stride);
             let to = Point::at(grid.padded_index(b), stride);
-            let walked = segment_units(&grid, &Geometric, from, to);
-            let jumped = segment_units_skipping(&grid, &geometric_field, &Geometric, from, to);
-            assert_eq!(
-                walked,
-                jumped.map(|sight| sight.units),
-                "round {round}: {a:?} -> {b:?}, no layer"
-            );
-            if let Some(sight) = jumped {
-                assert!(sight.tube <= true_tube(&grid, &geometric_field, from, to));
-                tubes += usize::from(sight.tube >= Sight::CERTIFIES);
-            }
-            let walked = segment_units(&grid, &nav2, from, to);
-            let jumped = segment_units_skipping(&grid, &costed_field, &nav2, from, to);
-            assert_eq!(
-                walked,
-                jumped.map(|sight| sight.units),
-                "round {round}: {a:?} -> {b:?}, on the layer"
-            );
-            if let Some(sight) = jumped {
-                assert!(sight.tube <= true_tube(&grid, &costed_field, from, to));
-            }
-            clear += usize::from(walked.is_some());
+            let context = |layer: &str| format!("round {round}: {a:?} -> {b:?}, {layer}");
+            let plain = walks_agree(&grid, &geometric_field, &Geometric, from, to, || {
+                context("no layer")
+            });
+            tubes += usize::from(plain.is_some_and(|sight| sight.tube >= Sight::CERTIFIES));
+            let costed = walks_agree(&grid, &costed_field, &nav2, from, to, || {
+                context("on the layer")
+            });
+            clear += usize::from(costed.is_some());
             total += 1;
         }
     }
@@ -136,6 +123,29 @@ fn jumps_answer_as_the_cell_walk_on_random_segments() {
         tubes > total / 50,
         "{tubes} of {total} segments in a wide tube"
     );
+}
+
+/// Asserts that the jumping walk gives the cell walk's units (and `None` alike) and a tube no
+/// wider than the true one; returns what the jumping walk saw.
+fn walks_agree<T: Traversal>(
+    grid: &Grid,
+    field: &ChebyshevClearance,
+    traversal: &T,
+    from: Point,
+    to: Point,
+    context: impl Fn() -> String,
+) -> Option<Sight> {
+    let walked = segment_units(grid, traversal, from, to);
+    let jumped = segment_units_skipping(grid, field, traversal, from, to);
+    assert_eq!(walked, jumped.map(|sight| sight.units), "{}", context());
+    if let Some(sight) = jumped {
+        assert!(
+            sight.tube <= true_tube(grid, field, from, to),
+            "{}",
+            context()
+        );
+    }
+    jumped
 }
 
 /// The least clearance over the cells the cell walk from `from` visits and `to`: what a
