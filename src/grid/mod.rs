@@ -8,7 +8,7 @@
 //! *padded index* is `(y + 1) * stride + (x + 1)` with `stride = width + 2`; planners work on
 //! padded indices throughout.
 
-mod chebyshev;
+mod cone;
 mod cost_build;
 mod cost_layer;
 mod distance;
@@ -24,7 +24,7 @@ mod page_buffer;
 mod parse;
 mod ros_grid;
 
-pub use chebyshev::ChebyshevClearance;
+pub use cone::ConeClearance;
 pub use cost_layer::{CostLayer, CostLayerError, CostSpec, Inflation};
 pub use distance::DistanceField;
 pub use frame::{Frame, FrameError, Origin};

@@ -35,7 +35,7 @@ pub(super) fn run(
 ) -> Result<Found, PlanError> {
     let mut counts = Counts::default();
     // Built on the map's first query, inside this one's search time: that is when it is paid.
-    let clearance = map.chebyshev();
+    let clearance = map.cones();
     let outcome = theta_star(
         map.grid,
         map.costs,

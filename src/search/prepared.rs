@@ -4,11 +4,11 @@
 //! here instead, so that the map model imports nothing of the planners and a new derived
 //! artefact (a cost layer, a distance transform) has one obvious home. Today that is the
 //! [`JumpTable`] of [`jps`](super::Algorithm::Jps), the [`CostLayer`] that the cost-aware
-//! planners weigh moves by, and the [`ChebyshevClearance`] that `theta_star` builds on its
-//! first query of the map.
+//! planners weigh moves by, and the [`ConeClearance`] that `theta_star` builds on its first
+//! query of the map.
 
 use super::jump_table::JumpTable;
-use crate::grid::{CellSet, ChebyshevClearance, CostLayer, Frame, GradedCells, Grid};
+use crate::grid::{CellSet, ConeClearance, CostLayer, Frame, GradedCells, Grid};
 use crate::grid::{MapData, MapParts};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
@@ -37,7 +37,7 @@ pub struct PreparedMap {
     /// `theta_star` query (13–25 ms at 2000 × 2000), never for a map that sees none. Behind an
     /// `Arc`, so that the map stays small (the HTTP layer holds one in an enum) and the copy
     /// with a jump table shares it.
-    chebyshev: Arc<OnceLock<ChebyshevClearance>>,
+    cones: Arc<OnceLock<ConeClearance>>,
 }
 
 impl PreparedMap {
@@ -55,7 +55,7 @@ impl PreparedMap {
             unknown: None,
             graded: None,
             costs: None,
-            chebyshev: Arc::default(),
+            cones: Arc::default(),
         }
     }
 
@@ -95,7 +95,7 @@ impl PreparedMap {
             unknown: self.unknown.clone(),
             graded: self.graded.clone(),
             costs: self.costs.clone(),
-            chebyshev: self.chebyshev.clone(),
+            cones: self.cones.clone(),
         })
     }
 
@@ -118,7 +118,7 @@ impl PreparedMap {
             unknown: None,
             graded: None,
             costs: None,
-            chebyshev: Arc::default(),
+            cones: Arc::default(),
         }
     }
 
@@ -153,7 +153,7 @@ impl PreparedMap {
     /// from the grid alone.
     pub fn with_costs(mut self, costs: Option<Arc<CostLayer>>) -> Self {
         self.costs = costs;
-        self.chebyshev = Arc::default();
+        self.cones = Arc::default();
         self
     }
 
@@ -206,7 +206,7 @@ impl PreparedMap {
 
     /// Bytes held: the grid, its layers and every artefact, for a cache's memory budget. A
     /// variant counts the layers it shares with its base map again: an overestimate, which is
-    /// the safe side of a budget. The `theta_star` field (one byte a cell) is counted whether
+    /// the safe side of a budget. The `theta_star` field (eight bytes a cell) is counted whether
     /// or not a query has built it yet, so that the figure a cache added is the one it takes
     /// away.
     pub fn memory_bytes(&self) -> usize {
@@ -216,7 +216,7 @@ impl PreparedMap {
             + self.unknown.as_ref().map_or(0, |u| u.memory_bytes())
             + self.graded.as_ref().map_or(0, |g| g.memory_bytes())
             + self.costs.as_ref().map_or(0, |c| c.memory_bytes())
-            + ChebyshevClearance::memory_bytes_for(&self.grid)
+            + ConeClearance::memory_bytes_for(&self.grid)
     }
 }
 
@@ -230,7 +230,7 @@ pub struct MapView<'a> {
     pub(super) grid: &'a Grid,
     pub(super) jump_table: Option<&'a JumpTable>,
     pub(super) costs: Option<&'a CostLayer>,
-    chebyshev: Option<&'a OnceLock<ChebyshevClearance>>,
+    cones: Option<&'a OnceLock<ConeClearance>>,
 }
 
 impl<'a> MapView<'a> {
@@ -242,7 +242,7 @@ impl<'a> MapView<'a> {
             grid,
             jump_table: None,
             costs: Some(costs),
-            chebyshev: None,
+            cones: None,
         }
     }
 
@@ -258,10 +258,10 @@ impl<'a> MapView<'a> {
 
     /// The map's `theta_star` field, built now if this is the map's first `theta_star` query;
     /// `None` for a bare grid, which has nowhere to keep it (the search then walks every cell).
-    pub(super) fn chebyshev(&self) -> Option<&'a ChebyshevClearance> {
+    pub(super) fn cones(&self) -> Option<&'a ConeClearance> {
         let (grid, costs) = (self.grid, self.costs);
-        self.chebyshev
-            .map(|lock| lock.get_or_init(|| ChebyshevClearance::build(grid, costs)))
+        self.cones
+            .map(|lock| lock.get_or_init(|| ConeClearance::build(grid, costs)))
     }
 }
 
@@ -271,7 +271,7 @@ impl<'a> From<&'a Grid> for MapView<'a> {
             grid,
             jump_table: None,
             costs: None,
-            chebyshev: None,
+            cones: None,
         }
     }
 }
@@ -282,7 +282,7 @@ impl<'a> From<&'a PreparedMap> for MapView<'a> {
             grid: &map.grid,
             jump_table: map.jump_table.as_ref(),
             costs: map.costs.as_deref(),
-            chebyshev: Some(&*map.chebyshev),
+            cones: Some(&*map.cones),
         }
     }
 }
@@ -294,7 +294,7 @@ mod tests {
     use crate::search::{plan, Algorithm, Query, Scratch, Stop};
 
     #[test]
-    fn only_a_theta_star_query_builds_the_chebyshev_field() {
+    fn only_a_theta_star_query_builds_the_cone_field() {
         let map = PreparedMap::new(Grid::from_fn(32, 32, |x, y| (x * 7 + y * 3) % 11 != 0));
         let bytes = map.memory_bytes();
         let query = Query::new(Cell::new(1, 1), Cell::new(30, 28));
@@ -306,18 +306,18 @@ mod tests {
             };
             assert!(plan(&map, &query, &mut scratch, &Stop::never()).is_ok());
         }
-        assert!(map.chebyshev.get().is_none());
+        assert!(map.cones.get().is_none());
         let query = Query {
             algorithm: Algorithm::ThetaStar,
             ..query
         };
         assert!(plan(&map, &query, &mut scratch, &Stop::never()).is_ok());
-        assert!(map.chebyshev.get().is_some_and(|c| !c.counts_costs()));
+        assert!(map.cones.get().is_some_and(|c| !c.counts_costs()));
         assert_eq!(map.memory_bytes(), bytes, "counted before it was built");
         // A new cost layer needs a new field.
         let layer = Arc::new(CostLayer::from_costs(32, 32, vec![0; 32 * 32]).unwrap());
         let costed = map.with_jump_table().unwrap_or(map).with_costs(Some(layer));
-        assert!(costed.chebyshev.get().is_none());
+        assert!(costed.cones.get().is_none());
     }
 
     #[test]

@@ -12,9 +12,9 @@
 //!
 //! Two walks give that answer: [`walk`], cell by cell, the reference (and the raster of the
 //! returned path), and [`segment_units_skipping`], which jumps by the map's
-//! [`ChebyshevClearance`] and is what the search runs on a prepared map.
+//! [`ConeClearance`] and is what the search runs on a prepared map.
 
-use crate::grid::{ChebyshevClearance, CostLayer, Grid};
+use crate::grid::{ConeClearance, CostLayer, Grid};
 
 /// A cell seen by the walk: its padded index (for the bitset) and its row-major index (for the
 /// cost layer), with its padded coordinates (only differences of them are used).
@@ -189,133 +189,174 @@ pub(super) fn segment_units<T: Traversal>(
     walk(grid, from, to, |u| units += traversal.units(u)).then_some(units)
 }
 
-/// What [`segment_units_skipping`] learns about a visible segment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) struct Sight {
-    /// The traversal units of the cells the segment enters, as [`segment_units`] sums them.
-    pub units: u64,
-    /// A lower bound on the [`ChebyshevClearance`] of every cell the walk visits and of its
-    /// end cell (the parent); 0 when the walk stepped cell by cell anywhere. A neighbour of the
-    /// segment's child sees the same parent across plain free space when this is at least
-    /// [`Sight::CERTIFIES`] (see `Search::expand` for why).
-    pub tube: u8,
-}
-
-impl Sight {
-    /// The least [`tube`](Self::tube) from which a neighbour's segment needs no walk.
-    pub const CERTIFIES: u8 = 4;
-    /// How much narrower the neighbour's tube is, at most.
-    pub const NARROWING: u8 = 2;
-}
-
-/// The clearance every cell between two cells of a walk `steps` apart keeps at least, from
-/// theirs, `a` and `b`: a cell `i` steps after the first is within Chebyshev distance `i` of it
-/// and `steps − i` of the second, and the field is 1-Lipschitz, so its clearance is at least
-/// `max(a − i, b − steps + i)`, whose least value over `i` is at least `⌊(a + b − steps) / 2⌋`.
-#[inline(always)]
-fn between(a: i32, b: i32, steps: isize) -> i32 {
-    (a + b - steps as i32) >> 1
-}
-
 /// [`segment_units`], with the walk jumping across plain free space by the map's
-/// [`ChebyshevClearance`]: the same units for every segment (`None` exactly when
-/// [`segment_units`] is `None`), in far fewer steps where the segment runs clear of obstacles
-/// and graded cells, and the [`Sight::tube`] around it.
+/// [`ConeClearance`]: the same units for every segment (`None` exactly when [`segment_units`]
+/// is `None`), in far fewer steps where the segment runs clear of obstacles and graded cells.
 ///
 /// # Why a jump gives the cell walk's answer
 /// Every step of the walk advances the major axis (the longer of `dx`, `dy`) by one, so the
 /// walk is `L = max(dx, dy)` steps and after `n` of them it has made `minor(n)` steps on the
-/// other axis (see [`Bresenham::minor`], derived from the error term). The `j` steps from the
-/// cell `c` visit cells, and check corner cells, within Chebyshev distance `j` of `c`; with
-/// `j ≤ clearance(c) − 1` all of them are free and cost what a free cell costs, so the walk
-/// would find no obstacle there and add `j · units(0)`, which is what the jump adds. Where the
-/// clearance is 1 or 0 (next to or on a bad cell) the walk takes one ordinary step. The units
+/// other axis (see [`Bresenham::minor`], derived from the error term). Its steps are the major
+/// and the diagonal step of one octant, so with `w` the cone clearance of the cell `c` it is at
+/// in that octant, the `j ≤ w − 1` steps from `c` visit only plain cells (free, and costing
+/// what a free cell costs) and check only free corners (the guarantee of [`ConeClearance`]):
+/// the walk would find no obstacle there and add `j · units(0)`, which is what the jump adds.
+/// Where `w` is 1 or 0 (a bad cell ahead or beside) the walk takes one ordinary step. The units
 /// are an integer sum, so the order they are added in does not matter.
 ///
 /// Each turn also reads the field a little further on (as far as the last jump went), so that
 /// two reads are in flight instead of one waiting on the other: when that point lies within
 /// the first read's clear steps, its own clear steps extend the jump (two overlapping clear
-/// stretches make one). On the costmaps bench's layer that cut the turns by a fifth.
-///
-/// The tube comes from the same reads: consecutive cells read, in walk order, bound the
-/// clearance of every cell between them ([`between`]), and the parent's clearance is read once.
+/// stretches make one). And a long segment is walked as two [`Stretch`]es, its halves, one
+/// turn of each in turn, for the same reason.
 #[inline(always)]
 pub(super) fn segment_units_skipping<T: Traversal>(
     grid: &Grid,
-    clearance: &ChebyshevClearance,
+    cones: &ConeClearance,
     traversal: &T,
     from: Point,
     to: Point,
-) -> Option<Sight> {
+) -> Option<u64> {
     let line = Bresenham::new(grid, from, to);
-    let mut units = 0u64;
-    // Major steps taken; the position, cost-layer index and error term after them.
-    let mut n = 0;
-    let (mut p, mut u, mut e) = line.after(0);
-    // How far ahead to read the field as well: the last jump's length (the clearance along a
-    // segment changes slowly).
-    let mut ahead = 1;
-    // The last cell read, in walk order (its step and clearance), and the tube so far.
-    let (mut read_n, mut read_c) = (0, i32::from(clearance.at(p as usize)));
-    let mut tube = read_c;
-    let end = i32::from(clearance.at(to.padded));
-    while n < line.len {
-        let probe = (n + ahead).min(line.len);
+    let field = cones.octant_field(ConeClearance::octant(
+        line.dx >= line.dy,
+        line.step_x,
+        line.step_y,
+    ));
+    let walk = Walk {
+        grid,
+        field,
+        traversal,
+        line: &line,
+    };
+    if line.len < Stretch::SPLIT {
+        let mut whole = Stretch::new(&line, 0, line.len);
+        while !whole.done() {
+            if !walk.turn(&mut whole) {
+                return None;
+            }
+        }
+        return Some(whole.units);
+    }
+    let mut first = Stretch::new(&line, 0, line.len / 2);
+    let mut second = Stretch::new(&line, line.len / 2, line.len);
+    while !first.done() && !second.done() {
+        // Both turns, then the verdict (`&`, not `&&`), so that the two run side by side.
+        if !(walk.turn(&mut first) & walk.turn(&mut second)) {
+            return None;
+        }
+    }
+    for stretch in [&mut first, &mut second] {
+        while !stretch.done() {
+            if !walk.turn(stretch) {
+                return None;
+            }
+        }
+    }
+    Some(first.units + second.units)
+}
+
+/// What every turn of one segment's walk reads.
+struct Walk<'a, T> {
+    grid: &'a Grid,
+    /// The cone field of the segment's octant.
+    field: &'a [u8],
+    traversal: &'a T,
+    line: &'a Bresenham,
+}
+
+/// Where one stretch of a walk, steps `n..stop`, has got to.
+struct Stretch {
+    /// Major steps taken; the position, cost-layer index and error term after them.
+    n: isize,
+    stop: isize,
+    p: isize,
+    u: isize,
+    e: isize,
+    /// How far ahead to read the field as well: the last jump's length (the clearance along a
+    /// segment changes slowly).
+    ahead: isize,
+    /// The traversal units of the cells walked.
+    units: u64,
+}
+
+impl Stretch {
+    /// Segments at least this long are walked as two stretches (measured on the costmaps
+    /// bench's pairs: shorter ones gain nothing from it).
+    const SPLIT: isize = 48;
+
+    #[inline(always)]
+    fn new(line: &Bresenham, start: isize, stop: isize) -> Self {
+        let (p, u, e) = line.after(start);
+        Self {
+            n: start,
+            stop,
+            p,
+            u,
+            e,
+            ahead: 1,
+            units: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn done(&self) -> bool {
+        self.n >= self.stop
+    }
+}
+
+impl<T: Traversal> Walk<'_, T> {
+    /// One jump, or one step of [`walk`]; `false` at a blocked cell or cut corner.
+    #[inline(always)]
+    fn turn(&self, at: &mut Stretch) -> bool {
+        let (line, n) = (self.line, at.n);
+        let probe = (n + at.ahead).min(at.stop);
         let (probe_p, _, _) = line.after(probe);
-        let here = i32::from(clearance.at(p as usize));
-        let there = i32::from(clearance.at(probe_p as usize));
-        tube = tube.min(between(read_c, here, n - read_n));
-        let (room, room_there) = (here as isize - 1, there as isize - 1);
+        let room = isize::from(self.field[at.p as usize]) - 1;
+        let room_there = isize::from(self.field[probe_p as usize]) - 1;
         if room > 0 {
             // The steps up to `n + room` are clear; if the probe lies within them, so are its
             // own `room_there` steps beyond it.
             let reach = if probe <= n + room {
-                tube = tube.min(between(here, there, probe - n));
-                (read_n, read_c) = (probe, there);
                 (n + room).max(probe + room_there)
             } else {
-                (read_n, read_c) = (n, here);
                 n + room
             };
-            let jump = reach.min(line.len) - n;
-            ahead = jump;
-            units += traversal.least_units(jump as u64);
-            n += jump;
-            (p, u, e) = line.after(n);
-            continue;
+            let jump = reach.min(at.stop) - n;
+            at.ahead = jump;
+            at.units += self.traversal.least_units(jump as u64);
+            at.n += jump;
+            (at.p, at.u, at.e) = line.after(at.n);
+            return true;
         }
         // One step of [`walk`], verbatim; the segment is no longer in plain free space.
-        tube = 0;
+        let (grid, p) = (self.grid, at.p);
         if !grid.is_free_padded(p as usize) {
-            return None;
+            return false;
         }
-        units += traversal.units(u as usize);
-        let e2 = 2 * e;
+        at.units += self.traversal.units(at.u as usize);
+        let e2 = 2 * at.e;
         if e2 > -line.dy && e2 <= line.dx {
             if !grid.is_free_padded((p + line.step_x) as usize)
                 || !grid.is_free_padded((p + line.step_y) as usize)
             {
-                return None;
+                return false;
             }
-            p += line.step_x + line.step_y;
-            u += line.unpadded_x + line.unpadded_y;
-            e += line.dx - line.dy;
+            at.p += line.step_x + line.step_y;
+            at.u += line.unpadded_x + line.unpadded_y;
+            at.e += line.dx - line.dy;
         } else if e2 > -line.dy {
-            p += line.step_x;
-            u += line.unpadded_x;
-            e -= line.dy;
+            at.p += line.step_x;
+            at.u += line.unpadded_x;
+            at.e -= line.dy;
         } else {
-            p += line.step_y;
-            u += line.unpadded_y;
-            e += line.dx;
+            at.p += line.step_y;
+            at.u += line.unpadded_y;
+            at.e += line.dx;
         }
-        n += 1;
+        at.n += 1;
+        true
     }
-    tube = tube.min(between(read_c, end, line.len - read_n));
-    Some(Sight {
-        units,
-        tube: tube.clamp(0, i32::from(u8::MAX)) as u8,
-    })
 }
 
 /// The walk of one segment in closed form: where [`walk`] is after any number of steps.

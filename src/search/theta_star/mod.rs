@@ -30,19 +30,15 @@
 //! # Line of sight by jumps
 //! The walks are most of the work (one per popped cell, a few hundred cells long on a robot
 //! map, nearly all clear). On a [`PreparedMap`](crate::search::PreparedMap) they jump across
-//! plain free space by the map's [`ChebyshevClearance`], which says how many cells around each
-//! cell are free and, on a cost layer, of cost 0: a walk from a cell `c` may take
-//! `clearance(c) − 1` steps at once, adding a free cell's traversal units per step, and gets
-//! exactly the cell walk's answer (see `line_of_sight::segment_units_skipping`; the tests
-//! compare the two on random segments and whole searches). The field is built by the map's
-//! first `theta_star` query and kept with the map: one byte a cell, a pass over the map that
-//! query pays (13–25 ms on the 2000 × 2000 `100by100_10`, measured with the timing harness
-//! on the shared 2-core machine under load). A bare [`Grid`] has nowhere to keep it and walks every cell.
-//!
-//! The same reads bound the clearance along the whole segment (its *tube*), and a neighbour of
-//! a cell whose segment ran in a tube of 4 or more needs no walk at all: its own segment to the
-//! same parent provably crosses plain free space only (see `Search::expand`). On the costmaps
-//! bench's pairs that spares a fifth of the walks (1.40 M of 6.68 M).
+//! plain free space by the map's [`ConeClearance`], which says for each cell and each of the
+//! eight octants how many steps a walk heading that way may take across cells that are free
+//! and, on a cost layer, of cost 0: a walk at a cell `c` may take that many steps less one at
+//! once, adding a free cell's traversal units per step, and gets exactly the cell walk's answer
+//! (see `line_of_sight::segment_units_skipping`; the tests compare the two on random segments
+//! and whole searches). The field is built by the map's first `theta_star` query and kept with
+//! the map: eight bytes a cell, eight passes over the map that query pays (see the README's
+//! costmaps section for the time on `100by100_10`). A bare [`Grid`] has nowhere to keep it and
+//! walks every cell.
 //!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
@@ -68,11 +64,9 @@ use super::astar::Counts;
 use super::moves::{MoveTable, Neighborhood};
 use super::open_list::OpenList;
 use super::stop::{Stop, StopReason};
-use crate::grid::{Cell, ChebyshevClearance, CostLayer, Grid};
+use crate::grid::{Cell, ConeClearance, CostLayer, Grid};
 use line_of_sight::Traversal;
-use line_of_sight::{
-    segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point, Sight,
-};
+use line_of_sight::{segment_units, segment_units_skipping, walk, Geometric, Nav2Costs, Point};
 use scratch::Nodes;
 
 /// Nav2's Theta* weights (`nav2_theta_star_planner/src/parameter_handler.cpp`, lines 46–50).
@@ -134,7 +128,7 @@ pub(crate) enum ThetaOutcome {
 ///
 /// - `costs`: Nav2-scale costs of the same map (width and height must equal the grid's); `None`
 ///   plans geometrically.
-/// - `clearance`: the map's [`ChebyshevClearance`] (built from `grid` and `costs`), with which
+/// - `clearance`: the map's [`ConeClearance`] (built from `grid` and `costs`), with which
 ///   line of sight jumps across free space; `None` walks every cell, with the same result.
 /// - `params`: Nav2's weights; all finite and non-negative, `w_euc_cost` positive.
 /// - `scratch`: reused memory; keep one per thread.
@@ -147,7 +141,7 @@ pub(crate) enum ThetaOutcome {
 pub(crate) fn theta_star(
     grid: &Grid,
     costs: Option<&CostLayer>,
-    clearance: Option<&ChebyshevClearance>,
+    clearance: Option<&ConeClearance>,
     params: &ThetaParams,
     start: Cell,
     goal: Cell,
@@ -192,7 +186,7 @@ pub(crate) fn theta_star(
 /// One query's fixed inputs.
 struct Search<'a> {
     grid: &'a Grid,
-    clearance: Option<&'a ChebyshevClearance>,
+    clearance: Option<&'a ConeClearance>,
     params: &'a ThetaParams,
     stride: usize,
     width: usize,
@@ -202,22 +196,13 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    /// The traversal units and tube of the segment `from` → `to`, or `None` without line of
-    /// sight; the tube is 0 without a clearance field.
+    /// The traversal units of the segment `from` → `to`, or `None` without line of sight.
     #[inline(always)]
-    fn sight<T: Traversal>(&self, traversal: &T, from: Point, to: Point) -> Option<Sight> {
+    fn sight<T: Traversal>(&self, traversal: &T, from: Point, to: Point) -> Option<u64> {
         match self.clearance {
-            Some(clearance) => segment_units_skipping(self.grid, clearance, traversal, from, to),
-            None => {
-                segment_units(self.grid, traversal, from, to).map(|units| Sight { units, tube: 0 })
-            }
+            Some(cones) => segment_units_skipping(self.grid, cones, traversal, from, to),
+            None => segment_units(self.grid, traversal, from, to),
         }
-    }
-
-    /// The clearance of a padded cell, 0 without a field.
-    #[inline(always)]
-    fn clearance_at(&self, padded: usize) -> u8 {
-        self.clearance.map_or(0, |field| field.at(padded))
     }
 
     /// The cost of the segment `from` → `to` whose traversal units are known.
@@ -252,7 +237,7 @@ impl Search<'_> {
         scratch.begin(grid.padded_len());
         let (mut nodes, open) = scratch.view();
         let start = Point::at(self.start, stride);
-        nodes.reach(self.start, 0.0, self.start, true, 0);
+        nodes.reach(self.start, 0.0, self.start, true);
         open.push_with(self.heuristic(traversal, start), self.start as u32, 0.0);
         counts.generated += 1;
 
@@ -265,20 +250,14 @@ impl Search<'_> {
             }
             let here = Point::at(cell, stride);
             if !nodes.is_verified(cell) {
-                if nodes.tube(cell) != 0 {
-                    // Certified by its generator (see `expand`): the segment is clear and costs
-                    // what was assumed, as a walk would have found.
-                    nodes.verify(cell);
-                } else {
-                    let (g, parent, tube) = self.set_vertex(traversal, &nodes, here, entry.payload);
-                    nodes.reach(cell, g, parent, true, tube);
-                    if g > entry.payload {
-                        // Dearer than its key promised: expanding it now would be out of order.
-                        let f = g + self.heuristic(traversal, here);
-                        open.push_with(f, cell as u32, g);
-                        counts.generated += 1;
-                        continue;
-                    }
+                let (g, parent) = self.set_vertex(traversal, &nodes, here, entry.payload);
+                nodes.reach(cell, g, parent, true);
+                if g > entry.payload {
+                    // Dearer than its key promised: expanding it now would be out of order.
+                    let f = g + self.heuristic(traversal, here);
+                    open.push_with(f, cell as u32, g);
+                    counts.generated += 1;
+                    continue;
                 }
             }
             if here == self.goal {
@@ -297,21 +276,6 @@ impl Search<'_> {
     }
 
     /// Queues the neighbours of `here`, each assuming line of sight to `here`'s parent.
-    ///
-    /// # Neighbours that need no walk
-    /// When `here`'s own segment to the parent `p` has a tube of `t ≥ 4` (every cell it crosses,
-    /// and `p`, at Chebyshev clearance `t` or more), a neighbour `n` sees `p` across plain free
-    /// space, and is queued with that proof, its tube `t − 2`. Why: a Bresenham cell at step
-    /// `k` of a walk is within Chebyshev distance ½ of the segment's point at the same major
-    /// coordinate (`minor(k)` is `k · slope` rounded), and any point of a segment is within 1
-    /// of the walk's cells or its end (the nearer of the two cells around it). The point of
-    /// `n p` at a fraction `s` of the way from `p` is within `s · |n − here| ≤ 1` of the point
-    /// of `here p` at the same fraction. So each cell `n`'s walk visits is within
-    /// `½ + 1 + 1`, hence (whole cells) 2, of a cell `here`'s walk crossed or of `p`; the
-    /// corner cells its diagonal steps check are within 3; and clearance `t` means every cell
-    /// within `t − 1` is free and costs what a free cell costs. The walk would therefore find
-    /// no obstacle and exactly the free-cell units the lazy cost assumed, and pop the cell as
-    /// it was queued: skipping it changes no path (the timing harness's digests are the same).
     #[inline(always)]
     fn expand<T: Traversal>(
         &self,
@@ -326,12 +290,6 @@ impl Search<'_> {
         let from_start = parent == cell;
         let base = Point::at(parent, self.stride);
         let base_g = nodes.g(parent);
-        let tube = nodes.tube(cell);
-        let inherited = if tube >= Sight::CERTIFIES {
-            tube - Sight::NARROWING
-        } else {
-            0
-        };
         let mut legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
         while legal != 0 {
             let d = legal.trailing_zeros() as usize;
@@ -343,38 +301,28 @@ impl Search<'_> {
             let to = Point::at(next, self.stride);
             // From the start the parent is the cell itself and the move is exact; elsewhere the
             // segment from the parent is assumed clear and as cheap as free cells can make it.
-            let (g, verified, tube) = if from_start {
+            let (units, verified) = if from_start {
                 // The walk from `next` to the start visits `next` alone.
-                let units = traversal.units(to.unpadded(self.width));
-                let tube = self.clearance_at(next).min(self.clearance_at(cell));
-                (
-                    base_g + self.segment(traversal, base, to, units),
-                    true,
-                    tube,
-                )
+                (traversal.units(to.unpadded(self.width)), true)
             } else {
                 let cells = (to.x - base.x)
                     .unsigned_abs()
                     .max((to.y - base.y).unsigned_abs());
-                let units = traversal.least_units(cells as u64);
-                (
-                    base_g + self.segment(traversal, base, to, units),
-                    false,
-                    inherited,
-                )
+                (traversal.least_units(cells as u64), false)
             };
+            let g = base_g + self.segment(traversal, base, to, units);
             if nodes.is_seen(next) && g >= nodes.g(next) {
                 continue;
             }
-            nodes.reach(next, g, parent, verified, tube);
+            nodes.reach(next, g, parent, verified);
             let f = g + self.heuristic(traversal, to);
             open.push_with(f, next as u32, g);
             counts.generated += 1;
         }
     }
 
-    /// Lazy Theta*'s SetVertex: the exact cost, parent and tube of a popped cell whose parent
-    /// was assumed visible. The assumed parent if it is visible at the cost assumed (`key`);
+    /// Lazy Theta*'s SetVertex: the exact cost and parent of a popped cell whose parent was
+    /// assumed visible. The assumed parent if it is visible at the cost assumed (`key`);
     /// else the cheapest of it (if visible) and the expanded neighbours reached by one legal
     /// move.
     fn set_vertex<T: Traversal>(
@@ -383,17 +331,15 @@ impl Search<'_> {
         nodes: &Nodes<'_>,
         here: Point,
         key: f64,
-    ) -> (f64, usize, u8) {
+    ) -> (f64, usize) {
         let cell = here.padded;
         let assumed = nodes.parent(cell);
         let mut best = (f64::INFINITY, assumed);
-        let mut tube = 0;
         let parent = Point::at(assumed, self.stride);
-        if let Some(sight) = self.sight(traversal, here, parent) {
-            best.0 = nodes.g(assumed) + self.segment(traversal, parent, here, sight.units);
-            tube = sight.tube;
+        if let Some(units) = self.sight(traversal, here, parent) {
+            best.0 = nodes.g(assumed) + self.segment(traversal, parent, here, units);
             if best.0 <= key {
-                return (best.0, best.1, tube);
+                return best;
             }
         }
         let own_units = traversal.units(here.unpadded(self.width));
@@ -410,11 +356,7 @@ impl Search<'_> {
                 }
             }
         }
-        if best.1 != assumed {
-            // A one-move segment: its walk visits `here` alone.
-            tube = self.clearance_at(cell).min(self.clearance_at(best.1));
-        }
-        (best.0, best.1, tube)
+        best
     }
 
     /// The waypoints and the rasterised cells from start to goal, walked back from the goal,
@@ -470,7 +412,7 @@ impl Search<'_> {
     fn pull_strings<T: Traversal>(&self, traversal: &T, corners: Vec<Point>) -> Vec<Point> {
         let cost = |child: Point, parent: Point| {
             self.sight(traversal, child, parent)
-                .map(|sight| self.segment(traversal, parent, child, sight.units))
+                .map(|units| self.segment(traversal, parent, child, units))
         };
         let mut kept: Vec<Point> = Vec::with_capacity(corners.len());
         for (i, &corner) in corners.iter().enumerate() {

@@ -3,12 +3,11 @@
 //!
 //! One 16-byte record per padded cell — cost, parent, stamp side by side — because Theta* reads
 //! all three of a cell together (a parent's cost and position for every lazy candidate), so one
-//! cache line per cell beats three arrays. The stamp also keeps the cell's tube (see
-//! [`Nodes::tube`]):
+//! cache line per cell beats three arrays. The stamp keeps two flags below the generation:
 //!
 //! ```text
-//!  31          10 9      2 1        0
-//! [ generation   ][ tube  ][verified][closed]
+//!  31          2 1        0
+//! [ generation  ][verified][closed]
 //! ```
 
 use crate::grid::PageBuffer;
@@ -19,9 +18,7 @@ const CLOSED: u32 = 1;
 /// Bit set when the cell's parent has been checked for line of sight and its cost is exact;
 /// a lazily generated cell carries an assumed parent and a lower bound until it is popped.
 const VERIFIED: u32 = 2;
-const TUBE_SHIFT: u32 = 2;
-const TUBE_MASK: u32 = 0xff << TUBE_SHIFT;
-const GENERATION_SHIFT: u32 = 10;
+const GENERATION_SHIFT: u32 = 2;
 const MAX_GENERATION: u32 = u32::MAX >> GENERATION_SHIFT;
 
 /// `repr(C)` and without padding, so that it is [`Pod`](bytemuck::Pod): the records live in a
@@ -104,8 +101,7 @@ impl Nodes<'_> {
 
     #[inline(always)]
     pub(super) fn is_closed(&self, cell: usize) -> bool {
-        self.nodes[cell].stamp & !TUBE_MASK
-            == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
+        self.nodes[cell].stamp == self.generation << GENERATION_SHIFT | VERIFIED | CLOSED
     }
 
     #[inline(always)]
@@ -124,30 +120,15 @@ impl Nodes<'_> {
         self.nodes[cell].parent as usize
     }
 
-    /// The tube of a seen cell: for a verified cell, a lower bound on the Chebyshev clearance
-    /// of every cell its segment to its parent crosses, and of the parent (0 when unknown); for
-    /// a lazily generated one, nonzero only when its segment is already known to run across
-    /// plain free space, as that bound.
+    /// Records a (better) cost and parent for an open cell.
     #[inline(always)]
-    pub(super) fn tube(&self, cell: usize) -> u8 {
-        ((self.nodes[cell].stamp & TUBE_MASK) >> TUBE_SHIFT) as u8
-    }
-
-    /// Records a (better) cost, parent and tube for an open cell.
-    #[inline(always)]
-    pub(super) fn reach(&mut self, cell: usize, g: f64, parent: usize, verified: bool, tube: u8) {
+    pub(super) fn reach(&mut self, cell: usize, g: f64, parent: usize, verified: bool) {
         let flag = if verified { VERIFIED } else { 0 };
         self.nodes[cell] = Node {
             g,
             parent: parent as u32,
-            stamp: self.generation << GENERATION_SHIFT | u32::from(tube) << TUBE_SHIFT | flag,
+            stamp: self.generation << GENERATION_SHIFT | flag,
         };
-    }
-
-    /// Marks a lazily generated cell's cost and parent as exact, keeping its tube.
-    #[inline(always)]
-    pub(super) fn verify(&mut self, cell: usize) {
-        self.nodes[cell].stamp |= VERIFIED;
     }
 
     /// Marks a verified cell as expanded.
@@ -166,22 +147,18 @@ mod tests {
         let mut scratch = ThetaScratch::default();
         scratch.begin(10);
         let (mut nodes, _) = scratch.view();
-        nodes.reach(3, 1.0, 2, true, 255);
-        assert_eq!(nodes.tube(3), 255);
+        nodes.reach(3, 1.0, 2, true);
         nodes.close(3);
         assert!(nodes.is_closed(3) && nodes.is_seen(3) && nodes.is_verified(3));
-        assert_eq!(nodes.tube(3), 255);
-        nodes.reach(4, 2.0, 3, false, 7);
-        assert!(!nodes.is_verified(4) && nodes.tube(4) == 7);
-        nodes.verify(4);
-        assert!(nodes.is_verified(4) && !nodes.is_closed(4) && nodes.tube(4) == 7);
+        nodes.reach(4, 2.0, 3, false);
+        assert!(!nodes.is_verified(4) && !nodes.is_closed(4) && nodes.is_seen(4));
         scratch.begin(10);
         let (nodes, _) = scratch.view();
         assert!(!nodes.is_seen(3) && !nodes.is_closed(3));
         // Generation 1 again after the wrap: only zeroed stamps keep generation 1's cells unseen.
         let mut scratch = ThetaScratch::default();
         scratch.begin(10);
-        scratch.view().0.reach(3, 1.0, 2, true, 0);
+        scratch.view().0.reach(3, 1.0, 2, true);
         scratch.force_wrap();
         scratch.begin(10);
         assert!(

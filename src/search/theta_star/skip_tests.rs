@@ -3,12 +3,11 @@
 //! cost layers, then whole searches and plans through a [`PreparedMap`].
 
 use super::line_of_sight::{
-    segment_units, segment_units_skipping, walk, Bresenham, Nav2Costs, Point, Sight, Traversal,
+    segment_units, segment_units_skipping, walk, Bresenham, Nav2Costs, Point, Traversal,
 };
 use super::tests::{search, Rng};
 use super::*;
 use crate::grid::random_map;
-use crate::search::moves::Direction;
 use crate::search::{plan, Algorithm, MapView, Plan, PlanError, PreparedMap, Query, Scratch};
 use std::sync::Arc;
 
@@ -78,7 +77,7 @@ fn near_trouble(rng: &mut Rng, grid: &Grid, layer: &CostLayer) -> Cell {
 #[test]
 fn jumps_answer_as_the_cell_walk_on_random_segments() {
     let mut rng = Rng(0x5eed);
-    let (mut clear, mut total, mut tubes) = (0, 0, 0);
+    let (mut clear, mut total, mut jumping) = (0, 0, 0);
     for round in 0..120 {
         // Dense small maps, then open ones long enough for jumps capped at 255.
         let (w, h, density) = if round % 4 == 3 {
@@ -89,8 +88,8 @@ fn jumps_answer_as_the_cell_walk_on_random_segments() {
         let (grid, layer) = random_case(&mut rng, w, h, density);
         let stride = grid.stride();
         let nav2 = Nav2Costs::new(&layer, 2.0);
-        let geometric_field = ChebyshevClearance::build(&grid, None);
-        let costed_field = ChebyshevClearance::build(&grid, Some(&layer));
+        let geometric_field = ConeClearance::build(&grid, None);
+        let costed_field = ConeClearance::build(&grid, Some(&layer));
         for _ in 0..400 {
             let pick = |rng: &mut Rng| {
                 if rng.below(2) == 0 {
@@ -103,10 +102,10 @@ fn jumps_answer_as_the_cell_walk_on_random_segments() {
             let from = Point::at(grid.padded_index(a), stride);
             let to = Point::at(grid.padded_index(b), stride);
             let context = |layer: &str| format!("round {round}: {a:?} -> {b:?}, {layer}");
-            let plain = walks_agree(&grid, &geometric_field, &Geometric, from, to, || {
+            walks_agree(&grid, &geometric_field, &Geometric, from, to, || {
                 context("no layer")
             });
-            tubes += usize::from(plain.is_some_and(|sight| sight.tube >= Sight::CERTIFIES));
+            jumping += usize::from(first_jump(&costed_field, from, to) > 1);
             let costed = walks_agree(&grid, &costed_field, &nav2, from, to, || {
                 context("on the layer")
             });
@@ -120,101 +119,31 @@ fn jumps_answer_as_the_cell_walk_on_random_segments() {
         "{clear} of {total} clear"
     );
     assert!(
-        tubes > total / 50,
-        "{tubes} of {total} segments in a wide tube"
+        jumping > total / 10,
+        "{jumping} of {total} segments start with a jump on the layer"
     );
 }
 
-/// Asserts that the jumping walk gives the cell walk's units (and `None` alike) and a tube no
-/// wider than the true one; returns what the jumping walk saw.
+/// Asserts that the jumping walk gives the cell walk's units (and `None` alike); returns them.
 fn walks_agree<T: Traversal>(
     grid: &Grid,
-    field: &ChebyshevClearance,
+    field: &ConeClearance,
     traversal: &T,
     from: Point,
     to: Point,
     context: impl Fn() -> String,
-) -> Option<Sight> {
+) -> Option<u64> {
     let walked = segment_units(grid, traversal, from, to);
     let jumped = segment_units_skipping(grid, field, traversal, from, to);
-    assert_eq!(walked, jumped.map(|sight| sight.units), "{}", context());
-    if let Some(sight) = jumped {
-        assert!(
-            sight.tube <= true_tube(grid, field, from, to),
-            "{}",
-            context()
-        );
-    }
+    assert_eq!(walked, jumped, "{}", context());
     jumped
 }
 
-/// The least clearance over the cells the cell walk from `from` visits and `to`: what a
-/// segment's [`Sight::tube`] may be at most.
-fn true_tube(grid: &Grid, field: &ChebyshevClearance, from: Point, to: Point) -> u8 {
-    let (stride, width) = (grid.stride(), grid.width() as usize);
-    let mut least = field.at(to.padded);
-    walk(grid, from, to, |u| {
-        least = least.min(field.at((u / width + 1) * stride + u % width + 1));
-    });
-    least
-}
-
-#[test]
-fn a_wide_tube_proves_the_neighbours_segments_plain() {
-    // What `Search::expand` relies on: with a tube of t >= 4 from `child` to `parent`, every
-    // neighbour of `child` sees `parent` across free cells of cost 0 only (its units are the
-    // least for its length) with a tube of at least t - 2.
-    let mut rng = Rng(0x70be);
-    let mut proved = 0;
-    for round in 0..300 {
-        let (w, h) = (30 + rng.below(90), 30 + rng.below(90));
-        // Sparse obstacles and graded blobs, so that wide tubes are common but not the rule.
-        let grid = Grid::from_fn(w, h, |_, _| rng.below(400) != 0);
-        let mut costs = vec![0u8; (w * h) as usize];
-        for _ in 0..(w * h / 600) {
-            let (cx, cy, r) = (rng.below(w), rng.below(h), rng.below(4));
-            for y in cy.saturating_sub(r)..(cy + r + 1).min(h) {
-                for x in cx.saturating_sub(r)..(cx + r + 1).min(w) {
-                    costs[(y * w + x) as usize] = 1 + rng.below(254) as u8;
-                }
-            }
-        }
-        let layer = CostLayer::from_costs(w, h, costs).unwrap();
-        let field = ChebyshevClearance::build(&grid, Some(&layer));
-        let nav2 = Nav2Costs::new(&layer, 2.0);
-        let stride = grid.stride();
-        for _ in 0..20 {
-            let a = Cell::new(rng.below(w), rng.below(h));
-            let b = Cell::new(rng.below(w), rng.below(h));
-            let child = Point::at(grid.padded_index(a), stride);
-            let parent = Point::at(grid.padded_index(b), stride);
-            let Some(sight) = segment_units_skipping(&grid, &field, &nav2, child, parent) else {
-                continue;
-            };
-            if sight.tube < Sight::CERTIFIES {
-                continue;
-            }
-            for direction in Direction::ALL {
-                let (dx, dy) = (direction.dx() as isize, direction.dy() as isize);
-                let next = Point::at(
-                    (child.padded as isize + dy * stride as isize + dx) as usize,
-                    stride,
-                );
-                if next == parent {
-                    continue;
-                }
-                let len = (next.x - parent.x).abs().max((next.y - parent.y).abs()) as u64;
-                assert_eq!(
-                    segment_units(&grid, &nav2, next, parent),
-                    Some(nav2.least_units(len)),
-                    "round {round}: {a:?} + ({dx}, {dy}) -> {b:?}"
-                );
-                assert!(true_tube(&grid, &field, next, parent) >= sight.tube - Sight::NARROWING);
-                proved += 1;
-            }
-        }
-    }
-    assert!(proved > 1000, "{proved} neighbours proved");
+/// The cone clearance the walk from `from` to `to` reads first: its first jump is one less.
+fn first_jump(field: &ConeClearance, from: Point, to: Point) -> u8 {
+    let (dx, dy) = (to.x - from.x, to.y - from.y);
+    let octant = ConeClearance::octant(dx.abs() >= dy.abs(), dx.signum(), dy.signum());
+    field.at(octant, from.padded)
 }
 
 #[test]

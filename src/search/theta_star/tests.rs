@@ -36,7 +36,7 @@ impl Rng {
 }
 
 /// The search with every cell walked, checked to answer exactly as the search that jumps by
-/// the map's [`ChebyshevClearance`] (same outcome, same counts).
+/// the map's [`ConeClearance`] (same outcome, same counts).
 pub(super) fn search(
     grid: &Grid,
     costs: Option<&CostLayer>,
@@ -45,7 +45,7 @@ pub(super) fn search(
     goal: Cell,
     stop: &Stop,
 ) -> ThetaOutcome {
-    let field = ChebyshevClearance::build(grid, costs);
+    let field = ConeClearance::build(grid, costs);
     let [(walked, walked_counts), (jumped, jumped_counts)] = [None, Some(&field)].map(|field| {
         let mut counts = Counts::default();
         let outcome = theta_star(

@@ -157,7 +157,7 @@ fn ms(d: Duration) -> f64 {
 struct Case<'a> {
     grid: &'a Grid,
     costs: Option<&'a CostLayer>,
-    clearance: Option<&'a ChebyshevClearance>,
+    clearance: Option<&'a ConeClearance>,
     pairs: &'a [(Cell, Cell)],
 }
 
@@ -245,16 +245,16 @@ fn theta_star_on_nav2s_benchmark_map() {
         let mut builds: Vec<f64> = (0..5)
             .map(|_| {
                 let began = Instant::now();
-                std::hint::black_box(ChebyshevClearance::build(grid, costs));
+                std::hint::black_box(ConeClearance::build(grid, costs));
                 ms(began.elapsed())
             })
             .collect();
         builds.sort_by(f64::total_cmp);
         println!(
-            "theta_star, {label}: Chebyshev field built in {:.1} ms (median of 5)",
+            "theta_star, {label}: cone field built in {:.1} ms (median of 5)",
             builds[2]
         );
-        let clearance = ChebyshevClearance::build(grid, costs);
+        let clearance = ConeClearance::build(grid, costs);
         for (walk, clearance) in [("cell walk", None), ("jumps", Some(&clearance))] {
             let case = Case {
                 grid,
