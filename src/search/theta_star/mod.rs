@@ -290,14 +290,12 @@ impl Search<'_> {
         let from_start = parent == cell;
         let base = Point::at(parent, self.stride);
         let base_g = nodes.g(parent);
-        let mut legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
+        let legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
+        let mut legal = legal & !self.closed_around(nodes, cell);
         while legal != 0 {
             let d = legal.trailing_zeros() as usize;
             legal &= legal - 1;
             let next = (cell as isize + self.moves.offsets[d]) as usize;
-            if nodes.is_closed(next) {
-                continue;
-            }
             let to = Point::at(next, self.stride);
             // From the start the parent is the cell itself and the move is exact; elsewhere the
             // segment from the parent is assumed clear and as cheap as free cells can make it.
@@ -319,6 +317,22 @@ impl Search<'_> {
             open.push_with(f, next as u32, g);
             counts.generated += 1;
         }
+    }
+
+    /// Which of the eight neighbours of a cell (bit `d` for direction `d`) are expanded.
+    ///
+    /// All eight records are read with no branch between the reads, so that their cache
+    /// misses (a neighbour's record is often out of the cache by the time a cell is expanded)
+    /// overlap instead of each waiting for the branch on the one before it. Every neighbour of
+    /// a map cell is inside the padded index, so all eight reads are in bounds.
+    #[inline(always)]
+    fn closed_around(&self, nodes: &Nodes<'_>, cell: usize) -> u8 {
+        let mut closed = 0;
+        for (d, &offset) in self.moves.offsets.iter().enumerate() {
+            let next = (cell as isize + offset) as usize;
+            closed |= u8::from(nodes.is_closed(next)) << d;
+        }
+        closed
     }
 
     /// Lazy Theta*'s SetVertex: the exact cost and parent of a popped cell whose parent was
@@ -343,17 +357,16 @@ impl Search<'_> {
             }
         }
         let own_units = traversal.units(here.unpadded(self.width));
-        let mut legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
-        while legal != 0 {
-            let d = legal.trailing_zeros() as usize;
-            legal &= legal - 1;
+        let legal = self.moves.legal[self.grid.neighbour_mask(cell) as usize];
+        let mut expanded = legal & self.closed_around(nodes, cell);
+        while expanded != 0 {
+            let d = expanded.trailing_zeros() as usize;
+            expanded &= expanded - 1;
             let next = (cell as isize + self.moves.offsets[d]) as usize;
-            if nodes.is_closed(next) {
-                let from = Point::at(next, self.stride);
-                let g = nodes.g(next) + self.segment(traversal, from, here, own_units);
-                if g < best.0 {
-                    best = (g, next);
-                }
+            let from = Point::at(next, self.stride);
+            let g = nodes.g(next) + self.segment(traversal, from, here, own_units);
+            if g < best.0 {
+                best = (g, next);
             }
         }
         best
