@@ -17,8 +17,14 @@
 //!
 //! This replaced a Chebyshev clearance (one byte a cell: the distance to the nearest bad cell
 //! in any direction), which stops a walk wherever a bad cell lies behind or beside it, e.g. a
-//! segment that runs along an inflated wall. On the costmaps bench's layer the walks took 44 %
-//! fewer turns with the cones, for eight bytes a cell instead of one.
+//! segment that runs along an inflated wall. On the costmaps bench's pairs the walks took 41 %
+//! fewer turns with the cones (151 M against 256 M over 3 × 100 plans), for eight bytes a cell
+//! instead of one.
+//!
+//! A segment along an axis never steps diagonally, so either octant beside it would do; the
+//! walk takes the one its signs give (`sy < 0` for a horizontal segment, `sx < 0` for a
+//! vertical one), which may stop short next to a wall the other would ignore. Correct either
+//! way, only slower along such walls.
 //!
 //! Built by one pass per octant over the padded index of [`Grid`], so that a walk reads it with
 //! the index it already has: O(cells) per octant. With y the major axis a cell depends only on

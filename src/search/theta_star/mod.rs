@@ -28,17 +28,17 @@
 //! larger `g`. The paths differ a little, the work less (see the README's costmaps section).
 //!
 //! # Line of sight by jumps
-//! The walks are most of the work (one per popped cell, a few hundred cells long on a robot
-//! map, nearly all clear). On a [`PreparedMap`](crate::search::PreparedMap) they jump across
-//! plain free space by the map's [`ConeClearance`], which says for each cell and each of the
-//! eight octants how many steps a walk heading that way may take across cells that are free
-//! and, on a cost layer, of cost 0: a walk at a cell `c` may take that many steps less one at
-//! once, adding a free cell's traversal units per step, and gets exactly the cell walk's answer
-//! (see `line_of_sight::segment_units_skipping`; the tests compare the two on random segments
-//! and whole searches). The field is built by the map's first `theta_star` query and kept with
-//! the map: eight bytes a cell, eight passes over the map that query pays (see the README's
-//! costmaps section for the time on `100by100_10`). A bare [`Grid`] has nowhere to keep it and
-//! walks every cell.
+//! The walks are the largest part of the work (one per popped cell, a few hundred cells long
+//! on a robot map, nearly all clear). On a [`PreparedMap`](crate::search::PreparedMap) they
+//! jump across plain free space by the map's [`ConeClearance`], which says for each cell and
+//! each of the eight octants how many steps a walk heading that way may take across cells that
+//! are free and, on a cost layer, of cost 0: a walk at a cell `c` may take that many steps less
+//! one at once, adding a free cell's traversal units per step, and gets exactly the cell walk's
+//! answer (see `line_of_sight::segment_units_skipping`; the tests compare the two on random
+//! segments and whole searches). The field is built by the map's first `theta_star` query and
+//! kept with the map: eight bytes a cell, eight passes over the map that query pays (see the
+//! README's costmaps section for the time on `100by100_10`). A bare [`Grid`] has nowhere to
+//! keep it and walks every cell.
 //!
 //! Where this differs from Nav2, our grid's rules win: a cell is traversable iff
 //! [`Grid::is_free`]; an 8-move, like a segment's diagonal step, needs both orthogonal cells free
