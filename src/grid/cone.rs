@@ -28,7 +28,7 @@
 //!
 //! Built by one pass per octant over the padded index of [`Grid`], so that a walk reads it with
 //! the index it already has: O(cells) per octant. With y the major axis a cell depends only on
-//! the row before it in the pass (the pass vectorises); with x major, on its row neighbour too.
+//! the row before it in the pass; with x major, on its row neighbour too (a serial chain).
 
 use super::{CostLayer, Grid};
 

@@ -34,7 +34,7 @@ pub struct PreparedMap {
     /// cell the layer makes impassable, so the planners read the layer for weights only.
     costs: Option<Arc<CostLayer>>,
     /// `theta_star`'s line-of-sight field for `grid` and `costs`, built by the first
-    /// `theta_star` query (13–25 ms at 2000 × 2000), never for a map that sees none. Behind an
+    /// `theta_star` query (49 ms at 2000 × 2000), never for a map that sees none. Behind an
     /// `Arc`, so that the map stays small (the HTTP layer holds one in an enum) and the copy
     /// with a jump table shares it.
     cones: Arc<OnceLock<ConeClearance>>,

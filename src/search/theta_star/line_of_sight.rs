@@ -223,7 +223,7 @@ pub(super) fn segment_units_skipping<T: Traversal>(
         line.step_x,
         line.step_y,
     ));
-    let walk = Walk {
+    let walker = Walk {
         grid,
         field,
         traversal,
@@ -231,29 +231,17 @@ pub(super) fn segment_units_skipping<T: Traversal>(
     };
     if line.len < Stretch::SPLIT {
         let mut whole = Stretch::new(&line, 0, line.len);
-        while !whole.done() {
-            if !walk.turn(&mut whole) {
-                return None;
-            }
-        }
-        return Some(whole.units);
+        return walker.finish(&mut whole).then_some(whole.units);
     }
     let mut first = Stretch::new(&line, 0, line.len / 2);
     let mut second = Stretch::new(&line, line.len / 2, line.len);
     while !first.done() && !second.done() {
         // Both turns, then the verdict (`&`, not `&&`), so that the two run side by side.
-        if !(walk.turn(&mut first) & walk.turn(&mut second)) {
+        if !(walker.turn(&mut first) & walker.turn(&mut second)) {
             return None;
         }
     }
-    for stretch in [&mut first, &mut second] {
-        while !stretch.done() {
-            if !walk.turn(stretch) {
-                return None;
-            }
-        }
-    }
-    Some(first.units + second.units)
+    (walker.finish(&mut first) && walker.finish(&mut second)).then_some(first.units + second.units)
 }
 
 /// What every turn of one segment's walk reads.
@@ -281,8 +269,8 @@ struct Stretch {
 }
 
 impl Stretch {
-    /// Segments at least this long are walked as two stretches (measured on the costmaps
-    /// bench's pairs: shorter ones gain nothing from it).
+    /// Segments at least this long are walked as two stretches (on the costmaps bench's pairs,
+    /// thresholds of 32 and 96 measured no different from this one).
     const SPLIT: isize = 48;
 
     #[inline(always)]
@@ -306,6 +294,17 @@ impl Stretch {
 }
 
 impl<T: Traversal> Walk<'_, T> {
+    /// Turns until the stretch is done; `false` at a blocked cell or cut corner.
+    #[inline(always)]
+    fn finish(&self, at: &mut Stretch) -> bool {
+        while !at.done() {
+            if !self.turn(at) {
+                return false;
+            }
+        }
+        true
+    }
+
     /// One jump, or one step of [`walk`]; `false` at a blocked cell or cut corner.
     #[inline(always)]
     fn turn(&self, at: &mut Stretch) -> bool {
