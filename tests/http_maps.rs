@@ -374,3 +374,68 @@ async fn a_large_upload_gets_its_jump_table_after_the_answer() {
     let after = plan(&api).await;
     assert_eq!(before["stats"]["path_cost"], after["stats"]["path_cost"]);
 }
+
+/// `theta_star`'s cone field (8 bytes per padded cell) counts in `memory_bytes` and the budget
+/// once a `theta_star` query has built it, not before; on a server without room for it the
+/// query plans without it and finds the same path.
+#[tokio::test]
+async fn a_theta_star_field_counts_once_built_and_without_room_is_not_built() {
+    let rows = random_rows(128, 96, 10, 3);
+    let goal_x = (0..128).rev().find(|&x| free(&rows, x, 95)).unwrap();
+    let start_x = (0..128).find(|&x| free(&rows, x, 0)).unwrap();
+    let memory = |body: Value| body["memory_bytes"].as_u64().unwrap();
+
+    let roomy = Api::default_config();
+    let id = roomy.upload(&rows).await;
+    let query = json!({"map_id": id, "start": {"x": start_x, "y": 0},
+        "goal": {"x": goal_x, "y": 95}, "algorithm": "theta_star"});
+    let stored = memory(roomy.get(&format!("/maps/{id}")).await.ok(200));
+    let astar = roomy
+        .plan(&with(&query, "algorithm", json!("astar")))
+        .await
+        .ok(200);
+    assert_eq!(
+        memory(roomy.get(&format!("/maps/{id}")).await.ok(200)),
+        stored
+    );
+    let planned = roomy.plan(&query).await.ok(200);
+    let built = memory(roomy.get(&format!("/maps/{id}")).await.ok(200));
+    let field = built - stored;
+    assert!(
+        (8 * 130 * 98..8 * 130 * 98 + 256).contains(&field),
+        "eight bytes per padded cell: {field}"
+    );
+    assert_eq!(
+        roomy.state.store.usage().1 as u64,
+        built,
+        "counted in the budget"
+    );
+    roomy.plan(&query).await.ok(200);
+    assert_eq!(
+        memory(roomy.get(&format!("/maps/{id}")).await.ok(200)),
+        built
+    );
+
+    // Room for the map, not for its field.
+    let tight = Api::new(ServeConfig {
+        cache_bytes: (stored + field / 2) as usize,
+        ..ServeConfig::default()
+    });
+    assert_eq!(tight.upload(&rows).await, id);
+    let unbuilt = tight.plan(&query).await.ok(200);
+    assert_eq!(unbuilt["waypoints"], planned["waypoints"]);
+    assert_eq!(unbuilt["path"], planned["path"]);
+    assert_eq!(
+        memory(tight.get(&format!("/maps/{id}")).await.ok(200)),
+        stored
+    );
+    assert_eq!(tight.state.store.usage().1 as u64, stored);
+    // Other planners are untouched by it.
+    assert_eq!(
+        tight
+            .plan(&with(&query, "algorithm", json!("astar")))
+            .await
+            .ok(200)["path"],
+        astar["path"]
+    );
+}

@@ -5,6 +5,11 @@
 //! [`Variant`]s (inflated copies): derived data, counted in the same budget and evicted like
 //! uploads — even those of pinned maps, since they can always be rebuilt.
 //!
+//! A map's `theta_star` field (eight bytes a cell, built by its first `theta_star` query) is
+//! counted once it exists: the store installs an [`Admission`] on every map and variant it
+//! holds, and the field is built only when room can be made for it among the variants, as a
+//! variant's own room is made (see [`Inner::admit_cones`]).
+//!
 //! With `--data-dir` the store also holds the [`DataDir`] that keeps uploads across restarts
 //! (`durable.rs`); the cache itself never touches the disk.
 //!
@@ -28,9 +33,9 @@ pub use preload::{load_dir, PreloadError};
 pub use variant::{CostVariant, Mask, PendingVariant, Resolved, Variant};
 
 use crate::grid::MapData;
-use crate::search::PreparedMap;
+use crate::search::{Admission, JumpTable, PreparedMap};
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock, Weak};
 
 /// A stored map: its prepared grid and what the API reports about it.
 #[derive(Debug)]
@@ -51,7 +56,8 @@ pub struct StoredMap {
 }
 
 impl StoredMap {
-    /// Bytes this map counts against the budget.
+    /// Bytes this map holds now (its `theta_star` field once built): what it counts against
+    /// the budget once the field is admitted.
     pub fn memory_bytes(&self) -> usize {
         self.prepared.memory_bytes() + self.id.len() + self.name.as_ref().map_or(0, String::len)
     }
@@ -93,11 +99,23 @@ pub enum Removal {
 struct Slot {
     map: Arc<StoredMap>,
     last_used: u64,
+    /// Bytes this map adds to [`Inner::bytes`]: its size when stored, plus its `theta_star`
+    /// field once admitted. Subtracted as counted, so that a map that grew cannot skew the sum.
+    counted: usize,
 }
 
 struct VariantSlot {
     map: Arc<PreparedMap>,
     last_used: u64,
+    /// As [`Slot::counted`].
+    counted: usize,
+}
+
+/// Which entry an [`Admission`] is for.
+#[derive(Clone)]
+enum Entry {
+    Map(String),
+    Variant(String, Variant),
 }
 
 /// What may be evicted to make room.
@@ -145,15 +163,15 @@ impl Inner {
         let Some(slot) = self.maps.remove(id) else {
             return false;
         };
-        self.bytes -= slot.map.memory_bytes();
+        self.bytes -= slot.counted;
         if slot.map.pinned {
-            self.pinned_bytes -= slot.map.memory_bytes();
+            self.pinned_bytes -= slot.counted;
         }
         let mut freed = 0;
         self.variants.retain(|(map, _), v| {
             let keep = map != id;
             if !keep {
-                freed += v.map.memory_bytes();
+                freed += v.counted;
             }
             keep
         });
@@ -190,7 +208,7 @@ impl Inner {
         let unevictable = if maps {
             self.pinned_bytes
         } else {
-            self.maps.values().map(|s| s.map.memory_bytes()).sum()
+            self.maps.values().map(|s| s.counted).sum()
         };
         let available = budget.saturating_sub(unevictable);
         if needed > available {
@@ -204,7 +222,7 @@ impl Inner {
                 }
                 Some(Victim::Variant(id, variant)) => {
                     if let Some(slot) = self.variants.remove(&(id.clone(), variant.clone())) {
-                        self.bytes -= slot.map.memory_bytes();
+                        self.bytes -= slot.counted;
                     }
                     tracing::info!(map_id = %id, inflate = variant.inflate, "evicted map variant from cache");
                 }
@@ -215,12 +233,81 @@ impl Inner {
         }
         Ok(())
     }
+
+    /// Whether `entry`, still holding the map whose `theta_star` field has the key
+    /// `cones_key`, may grow by the field's `bytes`: yes when room can be made among the
+    /// variants (never by evicting a map), as for a new variant; the entry then counts them.
+    ///
+    /// The entry is taken out while room is made, so that a variant cannot evict itself for
+    /// its own field. A refused field is not built (the query walks cell by cell) and is asked
+    /// for again by the next `theta_star` query on the map.
+    fn admit_cones(
+        &mut self,
+        budget: usize,
+        entry: &Entry,
+        cones_key: usize,
+        bytes: usize,
+    ) -> bool {
+        let admitted = match entry {
+            Entry::Map(id) => {
+                let Some(mut slot) = self.maps.remove(id) else {
+                    return false;
+                };
+                if slot.map.prepared.cones_key() != cones_key {
+                    self.maps.insert(id.clone(), slot);
+                    return false;
+                }
+                self.bytes -= slot.counted;
+                if slot.map.pinned {
+                    self.pinned_bytes -= slot.counted;
+                }
+                let admitted = self.make_room(budget, slot.counted + bytes, false).is_ok();
+                if admitted {
+                    slot.counted += bytes;
+                }
+                self.bytes += slot.counted;
+                if slot.map.pinned {
+                    self.pinned_bytes += slot.counted;
+                }
+                self.maps.insert(id.clone(), slot);
+                admitted
+            }
+            Entry::Variant(id, variant) => {
+                let key = (id.clone(), variant.clone());
+                let Some(mut slot) = self.variants.remove(&key) else {
+                    return false;
+                };
+                if slot.map.cones_key() != cones_key {
+                    self.variants.insert(key, slot);
+                    return false;
+                }
+                self.bytes -= slot.counted;
+                let admitted = self.make_room(budget, slot.counted + bytes, false).is_ok();
+                if admitted {
+                    slot.counted += bytes;
+                }
+                self.bytes += slot.counted;
+                self.variants.insert(key, slot);
+                admitted
+            }
+        };
+        let id = match entry {
+            Entry::Map(id) | Entry::Variant(id, _) => id,
+        };
+        if admitted {
+            tracing::info!(map_id = %id, bytes, "admitted theta_star's cone field");
+        } else {
+            tracing::info!(map_id = %id, bytes, "no room for theta_star's cone field; lines of sight are walked cell by cell");
+        }
+        admitted
+    }
 }
 
 /// The map cache. Cheap to share: wrap it in an `Arc`.
 pub struct MapStore {
     budget: usize,
-    inner: Mutex<Inner>,
+    /// Shared with the [`Admission`]s of the maps held, which reach it weakly.
+    inner: Arc<Mutex<Inner>>,
     /// The `--data-dir` folder that keeps uploads across restarts, once attached.
     data_dir: OnceLock<Arc<DataDir>>,
 }
@@ -230,7 +317,7 @@ impl MapStore {
     pub fn new(budget: usize) -> Self {
         Self {
             budget,
-            inner: Mutex::default(),
+            inner: Arc::default(),
             data_dir: OnceLock::new(),
         }
     }
@@ -247,8 +334,20 @@ impl MapStore {
     }
 
     fn lock(&self) -> MutexGuard<'_, Inner> {
-        // Bookkeeping never panics midway, so a poisoned lock still holds consistent data.
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+        lock(&self.inner)
+    }
+
+    /// The admission of `entry`'s `theta_star` field, for the map whose field has the key
+    /// `cones_key`; see [`Inner::admit_cones`]. It holds the store weakly: a map that outlives
+    /// the store (in a plan in flight) is refused.
+    fn admission(&self, entry: Entry, cones_key: usize) -> Admission {
+        let inner: Weak<Mutex<Inner>> = Arc::downgrade(&self.inner);
+        let budget = self.budget;
+        Box::new(move |bytes| {
+            inner
+                .upgrade()
+                .is_some_and(|inner| lock(&inner).admit_cones(budget, &entry, cones_key, bytes))
+        })
     }
 
     /// The map with this id, marking it recently used.
@@ -339,11 +438,15 @@ impl MapStore {
         }
         inner.bytes += needed;
         let last_used = inner.tick();
+        let cones_key = map.prepared.cones_key();
+        map.prepared
+            .admit_cones_with(self.admission(Entry::Map(id.clone()), cones_key));
         inner.maps.insert(
             id,
             Slot {
                 map: map.clone(),
                 last_used,
+                counted: needed,
             },
         );
         Ok((map, Inserted::Created))
@@ -382,21 +485,28 @@ impl MapStore {
         let Some(slot) = inner.maps.remove(&map.id) else {
             return;
         };
-        inner.bytes -= map.memory_bytes();
-        let needed = upgraded.memory_bytes();
-        let (kept, outcome) = match inner.make_room(self.budget, needed, true) {
-            Ok(()) => (upgraded, "built deferred jump table"),
+        inner.bytes -= slot.counted;
+        // The copy shares the `theta_star` field (and its admission): it adds the table alone.
+        let table = upgraded
+            .prepared
+            .jump_table()
+            .map_or(0, JumpTable::memory_bytes);
+        let needed = slot.counted + table;
+        let (kept, counted, outcome) = match inner.make_room(self.budget, needed, true) {
+            Ok(()) => (upgraded, needed, "built deferred jump table"),
             Err(_) => (
                 slot.map,
+                slot.counted,
                 "no room for the deferred jump table; jps scans online",
             ),
         };
-        inner.bytes += kept.memory_bytes();
+        inner.bytes += counted;
         inner.maps.insert(
             map.id.clone(),
             Slot {
                 map: kept,
                 last_used: slot.last_used,
+                counted,
             },
         );
         tracing::info!(map_id = %map.id, build_ms, "{outcome}");
@@ -439,7 +549,16 @@ impl MapStore {
         }
         inner.bytes += needed;
         let last_used = inner.tick();
-        inner.variants.insert(key, VariantSlot { map, last_used });
+        let entry = Entry::Variant(key.0.clone(), key.1.clone());
+        map.admit_cones_with(self.admission(entry, map.cones_key()));
+        inner.variants.insert(
+            key,
+            VariantSlot {
+                map,
+                last_used,
+                counted: needed,
+            },
+        );
     }
 
     /// Every stored map, sorted by id.
@@ -454,6 +573,12 @@ impl MapStore {
         let inner = self.lock();
         (inner.maps.len(), inner.bytes)
     }
+}
+
+/// The store's lock. Bookkeeping never panics midway, so a poisoned lock still holds
+/// consistent data.
+fn lock(inner: &Mutex<Inner>) -> MutexGuard<'_, Inner> {
+    inner.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 #[cfg(test)]

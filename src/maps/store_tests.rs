@@ -228,3 +228,136 @@ fn a_deferred_table_for_a_deleted_map_or_without_room_is_dropped() {
     assert!(kept.prepared.jump_table().is_none());
     assert_eq!(tight.lock().bytes, map.memory_bytes());
 }
+
+/// A 64 × 64 map with a wall to walk around, so that `theta_star` has lines of sight to check.
+fn walled() -> Grid {
+    Grid::from_fn(64, 64, |x, y| !(x == 32 && y < 50))
+}
+
+/// `theta_star` across `map`'s wall: its waypoints.
+fn theta_waypoints(map: &PreparedMap) -> Vec<crate::grid::Cell> {
+    use crate::grid::Cell;
+    use crate::search::{plan, Algorithm, Query, Scratch, Stop};
+    let query = Query {
+        algorithm: Algorithm::ThetaStar,
+        ..Query::new(Cell::new(2, 3), Cell::new(60, 5))
+    };
+    let plan = plan(map, &query, &mut Scratch::default(), &Stop::never()).expect("a path");
+    plan.waypoints.expect("theta_star returns its corners")
+}
+
+#[test]
+fn a_theta_star_field_counts_once_built_and_leaves_with_its_map() {
+    let store = MapStore::new(1 << 24);
+    let (map, _) = store.insert(walled(), None, None, false).unwrap();
+    let stored = store.usage().1;
+    assert_eq!(
+        stored,
+        map.memory_bytes(),
+        "nothing counted for a field not built"
+    );
+    assert_eq!(map.prepared.cone_bytes(), 0);
+    let waypoints = theta_waypoints(&map.prepared);
+    let field = map.prepared.cone_bytes();
+    assert!(field >= 8 * 64 * 64, "built by the query");
+    assert_eq!(store.usage().1, stored + field);
+    // A second query finds it built and counts nothing more.
+    assert_eq!(theta_waypoints(&map.prepared), waypoints);
+    assert_eq!(store.usage().1, stored + field);
+    assert_eq!(store.remove(&map.id), Removal::Removed);
+    assert_eq!(store.usage(), (0, 0));
+}
+
+#[test]
+fn a_field_without_room_is_not_built_and_the_path_is_the_same() {
+    let probe = PreparedMap::new(walled());
+    let expected = theta_waypoints(&probe);
+    let (map_bytes, field) = (
+        probe.memory_bytes() - probe.cone_bytes(),
+        probe.cone_bytes(),
+    );
+    // Room for the map and its id, not for the field.
+    let store = MapStore::new(map_bytes + 64 + field / 2);
+    let (map, _) = store.insert(walled(), None, None, false).unwrap();
+    let stored = store.usage().1;
+    assert_eq!(theta_waypoints(&map.prepared), expected);
+    assert_eq!(map.prepared.cone_bytes(), 0, "refused, so not built");
+    assert_eq!(store.usage().1, stored);
+    // Asked again by the next query, and refused again.
+    assert_eq!(theta_waypoints(&map.prepared), expected);
+    assert_eq!(map.prepared.cone_bytes(), 0);
+}
+
+#[test]
+fn a_field_evicts_variants_never_maps_and_a_variant_counts_its_own() {
+    let probe = PreparedMap::new(walled());
+    theta_waypoints(&probe);
+    let (map_bytes, field) = (
+        probe.memory_bytes() - probe.cone_bytes(),
+        probe.cone_bytes(),
+    );
+    let store = Arc::new(MapStore::new(map_bytes + 64 + field));
+    let (map, _) = store.insert(walled(), None, None, false).unwrap();
+    let inflated = Variant {
+        inflate: 1,
+        ..Variant::BASE
+    };
+    let Some(Resolved::Pending(pending)) = store.resolve(&map.id, inflated.clone()) else {
+        panic!("an uncached variant must be built");
+    };
+    let variant = pending.build();
+    assert!(
+        ready(store.resolve(&map.id, inflated.clone())).is_some(),
+        "cached"
+    );
+    let with_variant = store.usage().1;
+    assert!(with_variant > map.memory_bytes());
+    // The map's field needs the variant's room: the variant goes, the map stays.
+    theta_waypoints(&map.prepared);
+    assert_eq!(map.prepared.cone_bytes(), field);
+    assert!(
+        ready(store.resolve(&map.id, inflated.clone())).is_none(),
+        "evicted"
+    );
+    assert_eq!(store.usage(), (1, map.memory_bytes()));
+    // An evicted variant's field is not the store's to count: refused, the plan still runs.
+    theta_waypoints(&variant);
+    assert_eq!(variant.cone_bytes(), 0);
+    assert_eq!(store.usage().1, map.memory_bytes());
+
+    // In a roomier store, a cached variant counts its field, and both leave with the map.
+    let store = Arc::new(MapStore::new(1 << 24));
+    let (map, _) = store.insert(walled(), None, None, false).unwrap();
+    let Some(Resolved::Pending(pending)) = store.resolve(&map.id, inflated) else {
+        panic!("an uncached variant must be built");
+    };
+    let variant = pending.build();
+    let before = store.usage().1;
+    theta_waypoints(&variant);
+    assert!(variant.cone_bytes() > 0);
+    assert_eq!(store.usage().1, before + variant.cone_bytes());
+    assert_eq!(store.remove(&map.id), Removal::Removed);
+    assert_eq!(store.usage(), (0, 0));
+}
+
+#[test]
+fn a_deferred_table_keeps_the_field_counted() {
+    let store = MapStore::new(1 << 30);
+    let (map, _) = store.insert(large(1), None, None, false).unwrap();
+    theta_waypoints(&map.prepared);
+    let field = map.prepared.cone_bytes();
+    assert!(field > 0);
+    let before = store.usage().1;
+    store.complete_jump_table(&map);
+    let completed = store.get(&map.id).unwrap();
+    let table = completed
+        .prepared
+        .jump_table()
+        .expect("built")
+        .memory_bytes();
+    assert!(completed.prepared.shares_cones_with(&map.prepared));
+    assert_eq!(completed.prepared.cone_bytes(), field);
+    assert_eq!(store.usage().1, before + table);
+    assert_eq!(store.remove(&map.id), Removal::Removed);
+    assert_eq!(store.usage(), (0, 0));
+}

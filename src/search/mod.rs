@@ -11,6 +11,7 @@
 mod adaptive;
 mod any_angle;
 mod astar;
+mod cone_slot;
 mod cost;
 mod costed;
 mod general;
@@ -34,6 +35,7 @@ mod theta_star;
 
 pub use adaptive::{AdaptiveWeight, ObstacleSums};
 pub use astar::Counts;
+pub use cone_slot::{Admission, ConeSlot};
 pub use cost::Cost;
 pub(crate) use costed::path_costs;
 pub use costed::PathCosts;

@@ -5,12 +5,13 @@
 //! artefact (a cost layer, a distance transform) has one obvious home. Today that is the
 //! [`JumpTable`] of [`jps`](super::Algorithm::Jps), the [`CostLayer`] that the cost-aware
 //! planners weigh moves by, and the [`ConeClearance`] that `theta_star` builds on its first
-//! query of the map.
+//! query of the map (in a [`ConeSlot`], which asks the map's cache for room first).
 
+use super::cone_slot::{Admission, ConeSlot};
 use super::jump_table::JumpTable;
 use crate::grid::{CellSet, ConeClearance, CostLayer, Frame, GradedCells, Grid};
 use crate::grid::{MapData, MapParts};
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// A map ready for planning: the grid and its derived artefacts.
@@ -34,10 +35,10 @@ pub struct PreparedMap {
     /// cell the layer makes impassable, so the planners read the layer for weights only.
     costs: Option<Arc<CostLayer>>,
     /// `theta_star`'s line-of-sight field for `grid` and `costs`, built by the first
-    /// `theta_star` query (49 ms at 2000 × 2000), never for a map that sees none. Behind an
-    /// `Arc`, so that the map stays small (the HTTP layer holds one in an enum) and the copy
-    /// with a jump table shares it.
-    cones: Arc<OnceLock<ConeClearance>>,
+    /// `theta_star` query (49 ms at 2000 × 2000) that the map's cache admits, never for a map
+    /// that sees none. Behind an `Arc`, so that the map stays small (the HTTP layer holds one
+    /// in an enum) and the copy with a jump table shares it.
+    cones: Arc<ConeSlot>,
 }
 
 impl PreparedMap {
@@ -204,11 +205,36 @@ impl PreparedMap {
         self.jump_table_build
     }
 
-    /// Bytes held: the grid, its layers and every artefact, for a cache's memory budget. A
-    /// variant counts the layers it shares with its base map again: an overestimate, which is
-    /// the safe side of a budget. The `theta_star` field (eight bytes a cell) is counted whether
-    /// or not a query has built it yet, so that the figure a cache added is the one it takes
-    /// away.
+    /// Lets `admission` decide, before `theta_star`'s field is built, whether there is room
+    /// for it (see [`ConeSlot`]); a cache installs one when it stores the map. `false` when the
+    /// map (or the copy it shares the field with) has one already.
+    pub fn admit_cones_with(&self, admission: Admission) -> bool {
+        self.cones.admit_with(admission)
+    }
+
+    /// Whether `self` and `other` share one `theta_star` field (a map and its copy with a jump
+    /// table do): what a cache compares to know that an admission is for the map it holds.
+    pub fn shares_cones_with(&self, other: &PreparedMap) -> bool {
+        Arc::ptr_eq(&self.cones, &other.cones)
+    }
+
+    /// A key for the map's `theta_star` field, equal for maps that
+    /// [share](Self::shares_cones_with) it, for an admission to find its map by without
+    /// holding it.
+    pub fn cones_key(&self) -> usize {
+        Arc::as_ptr(&self.cones) as usize
+    }
+
+    /// Bytes of `theta_star`'s field, once built; 0 before.
+    pub fn cone_bytes(&self) -> usize {
+        self.cones.memory_bytes()
+    }
+
+    /// Bytes held: the grid, its layers and every artefact built so far, for a cache's memory
+    /// budget. A variant counts the layers it shares with its base map again: an
+    /// overestimate, which is the safe side of a budget. `theta_star`'s field (eight bytes a
+    /// padded cell, [`ConeClearance::memory_bytes_for`]) counts once it is built; a cache that
+    /// holds the map learns of it before, from its [`Admission`].
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>() - std::mem::size_of::<Grid>()
             + self.grid.memory_bytes()
@@ -216,7 +242,7 @@ impl PreparedMap {
             + self.unknown.as_ref().map_or(0, |u| u.memory_bytes())
             + self.graded.as_ref().map_or(0, |g| g.memory_bytes())
             + self.costs.as_ref().map_or(0, |c| c.memory_bytes())
-            + ConeClearance::memory_bytes_for(&self.grid)
+            + self.cones.memory_bytes()
     }
 }
 
@@ -230,7 +256,7 @@ pub struct MapView<'a> {
     pub(super) grid: &'a Grid,
     pub(super) jump_table: Option<&'a JumpTable>,
     pub(super) costs: Option<&'a CostLayer>,
-    cones: Option<&'a OnceLock<ConeClearance>>,
+    cones: Option<&'a ConeSlot>,
 }
 
 impl<'a> MapView<'a> {
@@ -257,11 +283,11 @@ impl<'a> MapView<'a> {
     }
 
     /// The map's `theta_star` field, built now if this is the map's first `theta_star` query;
-    /// `None` for a bare grid, which has nowhere to keep it (the search then walks every cell).
+    /// `None` for a bare grid, which has nowhere to keep it, and for a map whose cache has no
+    /// room for it (the search then walks every cell).
     pub(super) fn cones(&self) -> Option<&'a ConeClearance> {
         let (grid, costs) = (self.grid, self.costs);
-        self.cones
-            .map(|lock| lock.get_or_init(|| ConeClearance::build(grid, costs)))
+        self.cones.and_then(|slot| slot.get_or_build(grid, costs))
     }
 }
 
@@ -313,7 +339,15 @@ mod tests {
         };
         assert!(plan(&map, &query, &mut scratch, &Stop::never()).is_ok());
         assert!(map.cones.get().is_some_and(|c| !c.counts_costs()));
-        assert_eq!(map.memory_bytes(), bytes, "counted before it was built");
+        assert_eq!(
+            map.memory_bytes(),
+            bytes + ConeClearance::memory_bytes_for(map.grid()),
+            "counted once built"
+        );
+        assert_eq!(
+            map.cone_bytes(),
+            ConeClearance::memory_bytes_for(map.grid())
+        );
         // A new cost layer needs a new field.
         let layer = Arc::new(CostLayer::from_costs(32, 32, vec![0; 32 * 32]).unwrap());
         let costed = map.with_jump_table().unwrap_or(map).with_costs(Some(layer));

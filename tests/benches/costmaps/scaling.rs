@@ -6,7 +6,7 @@
 use super::chart::{self, Series};
 use super::warehouse;
 use crate::{costed_variant, median, ms, ours, percentile, Worker, INFLATION};
-use gridplan::grid::{Cell, CostLayer, CostSpec, Frame, Origin};
+use gridplan::grid::{Cell, ConeClearance, CostLayer, CostSpec, Frame, Origin};
 use gridplan::search::{PreparedMap, Query};
 use mt19937::MT19937;
 use rand_core::Rng;
@@ -143,7 +143,11 @@ pub fn measure(site: &Site, builds: usize, repetitions: usize, worker: &mut Work
         name: site.name(),
         cells: site.cells(),
         layer_build: median(layer_builds),
-        map_bytes_per_cell: site.costed.memory_bytes() as f64 / site.cells(),
+        // As the map counts once a `theta_star` query has built its field: the most it holds.
+        map_bytes_per_cell: (site.costed.memory_bytes() - site.costed.cone_bytes()
+            + ConeClearance::memory_bytes_for(site.costed.grid()))
+            as f64
+            / site.cells(),
         layer_bytes_per_cell: layer.memory_bytes() as f64 / site.cells(),
         corner: median(corner_times),
         corner_expanded,
@@ -196,8 +200,9 @@ pub fn print(rows: &[Row], repetitions: usize, builds: usize) {
         );
     }
     println!(
-        "B/cell: the costed map (PreparedMap::memory_bytes: grid, cost layer, distance field) \
-         per cell; layerB: the cost layer alone"
+        "B/cell: the costed map per cell as PreparedMap::memory_bytes counts it once a \
+         theta_star query has built its cone field (grid, cost layer, distance field, cone \
+         field); layerB: the cost layer alone"
     );
     let to_ms = |d: Duration| d.as_secs_f64() * 1e3;
     let series = [
