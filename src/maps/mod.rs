@@ -253,22 +253,8 @@ impl Inner {
                 let Some(mut slot) = self.maps.remove(id) else {
                     return false;
                 };
-                if slot.map.prepared.cones_key() != cones_key {
-                    self.maps.insert(id.clone(), slot);
-                    return false;
-                }
-                self.bytes -= slot.counted;
-                if slot.map.pinned {
-                    self.pinned_bytes -= slot.counted;
-                }
-                let admitted = self.make_room(budget, slot.counted + bytes, false).is_ok();
-                if admitted {
-                    slot.counted += bytes;
-                }
-                self.bytes += slot.counted;
-                if slot.map.pinned {
-                    self.pinned_bytes += slot.counted;
-                }
+                let admitted = slot.map.prepared.cones_key() == cones_key
+                    && self.grow(budget, &mut slot.counted, slot.map.pinned, bytes);
                 self.maps.insert(id.clone(), slot);
                 admitted
             }
@@ -277,16 +263,8 @@ impl Inner {
                 let Some(mut slot) = self.variants.remove(&key) else {
                     return false;
                 };
-                if slot.map.cones_key() != cones_key {
-                    self.variants.insert(key, slot);
-                    return false;
-                }
-                self.bytes -= slot.counted;
-                let admitted = self.make_room(budget, slot.counted + bytes, false).is_ok();
-                if admitted {
-                    slot.counted += bytes;
-                }
-                self.bytes += slot.counted;
+                let admitted = slot.map.cones_key() == cones_key
+                    && self.grow(budget, &mut slot.counted, false, bytes);
                 self.variants.insert(key, slot);
                 admitted
             }
@@ -298,6 +276,25 @@ impl Inner {
             tracing::info!(map_id = %id, bytes, "admitted theta_star's cone field");
         } else {
             tracing::info!(map_id = %id, bytes, "no room for theta_star's cone field; lines of sight are walked cell by cell");
+        }
+        admitted
+    }
+
+    /// Makes room for an entry, taken out of the store, that counts `counted` bytes to grow by
+    /// `bytes`, among the variants only (see [`Self::make_room`]), and counts it in again,
+    /// grown when there was room. `pinned` says whether it counts in `pinned_bytes` too.
+    fn grow(&mut self, budget: usize, counted: &mut usize, pinned: bool, bytes: usize) -> bool {
+        self.bytes -= *counted;
+        if pinned {
+            self.pinned_bytes -= *counted;
+        }
+        let admitted = self.make_room(budget, *counted + bytes, false).is_ok();
+        if admitted {
+            *counted += bytes;
+        }
+        self.bytes += *counted;
+        if pinned {
+            self.pinned_bytes += *counted;
         }
         admitted
     }

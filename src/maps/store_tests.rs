@@ -355,7 +355,7 @@ fn a_deferred_table_keeps_the_field_counted() {
         .jump_table()
         .expect("built")
         .memory_bytes();
-    assert!(completed.prepared.shares_cones_with(&map.prepared));
+    assert_eq!(completed.prepared.cones_key(), map.prepared.cones_key());
     assert_eq!(completed.prepared.cone_bytes(), field);
     assert_eq!(store.usage().1, before + table);
     assert_eq!(store.remove(&map.id), Removal::Removed);

@@ -35,9 +35,9 @@ pub struct PreparedMap {
     /// cell the layer makes impassable, so the planners read the layer for weights only.
     costs: Option<Arc<CostLayer>>,
     /// `theta_star`'s line-of-sight field for `grid` and `costs`, built by the first
-    /// `theta_star` query (49 ms at 2000 × 2000) that the map's cache admits, never for a map
-    /// that sees none. Behind an `Arc`, so that the map stays small (the HTTP layer holds one
-    /// in an enum) and the copy with a jump table shares it.
+    /// `theta_star` query that the map's cache admits (34–49 ms at 2000 × 2000, by host),
+    /// never for a map that sees none. Behind an `Arc`, so that the map stays small (the HTTP
+    /// layer holds one in an enum) and the copy with a jump table shares it.
     cones: Arc<ConeSlot>,
 }
 
@@ -212,15 +212,8 @@ impl PreparedMap {
         self.cones.admit_with(admission)
     }
 
-    /// Whether `self` and `other` share one `theta_star` field (a map and its copy with a jump
-    /// table do): what a cache compares to know that an admission is for the map it holds.
-    pub fn shares_cones_with(&self, other: &PreparedMap) -> bool {
-        Arc::ptr_eq(&self.cones, &other.cones)
-    }
-
-    /// A key for the map's `theta_star` field, equal for maps that
-    /// [share](Self::shares_cones_with) it, for an admission to find its map by without
-    /// holding it.
+    /// A key for the map's `theta_star` field, equal for maps that share it (a map and its copy
+    /// with a jump table do), for an admission to find its map by without holding it.
     pub fn cones_key(&self) -> usize {
         Arc::as_ptr(&self.cones) as usize
     }
